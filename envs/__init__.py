@@ -1,0 +1,27 @@
+"""The simulator side: the differential-drive racecar, its lidar, its worlds and task frames; no learning."""
+
+from envs.diff_drive_env import TIME_STEP, DiffDriveEnv, validate_action
+from envs.frame import TaskFrame, reframe_observation
+from envs.layout import ACTION_SIZE, NUM_RAYS, OBS_LAYOUT, OBS_SIZE
+from envs.objective import Objective, Situation
+from envs.racecar import TOP_SPEED
+from envs.worlds import WORLDS, Wall, World, get_world
+
+__all__ = [
+    "ACTION_SIZE",
+    "NUM_RAYS",
+    "OBS_LAYOUT",
+    "OBS_SIZE",
+    "TIME_STEP",
+    "TOP_SPEED",
+    "WORLDS",
+    "DiffDriveEnv",
+    "Objective",
+    "Situation",
+    "TaskFrame",
+    "Wall",
+    "World",
+    "get_world",
+    "reframe_observation",
+    "validate_action",
+]

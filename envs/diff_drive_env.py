@@ -1,0 +1,312 @@
+"""The differential-drive racecar of the thesis as a gymnasium environment."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pybullet
+from pybullet_utils import bullet_client
+
+from envs.frame import TaskFrame
+from envs.layout import ACTION_SIZE, OBS_LAYOUT, OBS_SIZE
+from envs.lidar import Lidar
+from envs.objective import Objective, Situation
+from envs.racecar import TOP_SPEED, Racecar
+from envs.worlds import World, get_world
+
+TIME_STEP = 0.01
+"""Physics time step (s): 100 Hz."""
+CONTACT_TOLERANCE = 1e-3
+"""A contact point closer than this (m) counts as touching a wall."""
+
+
+def validate_action(action: Any) -> np.ndarray:
+    """Check an action and clip it into [-1, 1]; a wrong shape or a non-finite value raises ValueError."""
+    a = np.asarray(action, dtype=np.float64)
+    if a.shape != (ACTION_SIZE,):
+        raise ValueError(f"action has shape {a.shape}, expected ({ACTION_SIZE},) = [throttle, steering]")
+    if not np.isfinite(a).all():
+        raise ValueError(f"action {a.tolist()} is not finite; expected two finite values in [-1, 1]")
+    return np.clip(a, -1.0, 1.0)
+
+
+class DiffDriveEnv(gym.Env):
+    """PyBullet's differential-drive racecar with a 100-ray lidar, in one of the thesis's worlds.
+
+    ## Description
+    The car (``racecar/racecar_differential.urdf`` with its differential gear constraints) drives in
+    a world: walls, a start pose and a goal rule (see ``envs.worlds``). What it is rewarded for and
+    when an episode ends come from an ``Objective`` supplied by a primitive (the forward-to-goal
+    primitive brings the thesis's equations 1 to 5). Everything is expressed in the episode's task
+    frame: origin at the start position, +y toward the goal.
+
+    Physics runs at 100 Hz (``TIME_STEP`` = 0.01 s); each env step holds the action for
+    ``physics_substeps`` physics steps (default 4, so control runs at 25 Hz and a 400-step episode
+    lasts 16 s). At full throttle the car drives about 1 m/s, so a goal 4 to 5 m ahead takes about
+    130 steps and a moderate 0.5 m/s about 250.
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``. Values outside [-1, 1] are clipped; a NaN, an infinity or a wrong
+    shape raises ``ValueError``.
+
+    | Index | Action   | Min | Max | Scaled to                                              |
+    |-------|----------|-----|-----|--------------------------------------------------------|
+    | 0     | throttle | -1  | 1   | wheel target velocity, ±20 rad/s (±1 m/s)              |
+    | 1     | steering | -1  | 1   | steering hinge angle, ±0.5 rad, positive turns left    |
+
+    ## Observation Space
+    ``Box(414,)`` float32, in the thesis's order (section 4.3). Slices by name: ``OBS_LAYOUT``.
+
+    | Index   | Name (``OBS_LAYOUT`` key) | Meaning                                              | Unit  |
+    |---------|---------------------------|------------------------------------------------------|-------|
+    | 0-2     | ``position``              | base position (x, y, z), task frame                  | m     |
+    | 3-6     | ``orientation``           | base orientation quaternion (x, y, z, w), task frame | -     |
+    | 7       | ``goal_distance``         | the objective's goal feature (forward-to-goal: planar distance to the goal) | m |
+    | 8-10    | ``linear_velocity``       | base linear velocity, task frame                     | m/s   |
+    | 11-13   | ``angular_velocity``      | base angular velocity, task frame                    | rad/s |
+    | 14-113  | ``lidar_hit_fraction``    | per ray, where along [0.25 m, 8 m] it hit; 1.0 = no hit | -  |
+    | 114-413 | ``lidar_hit_point``       | per ray (x, y, z) of the hit, task frame; a ray that hits nothing reports its end point at 8 m | m |
+
+    Ray ``i`` of 100 points at ``-135° + i * 270°/99`` from the car's nose (ray 0 on the right). With
+    no goal the car faces +y, so its nose is the task frame's +y axis at the nominal start.
+
+    ## Rewards
+    From the objective; ``info`` carries every named component (``reward_<name>``).
+
+    ## Starting State
+    The world's nominal start plus uniform jitter (``World.start_jitter``, ``World.yaw_jitter``), the
+    goal ``World.goal_distance`` metres straight ahead (uniform in its range), the car at rest. All of
+    it is drawn from the reset seed only.
+
+    ## Episode End
+    - Termination: when the objective says so (forward-to-goal: on a collision by default).
+    - Truncation: the time limit of the registered id (400 steps), not this class.
+
+    ``info`` also holds ``collided`` (touched a wall during the step), ``goal_reached`` (base within
+    ``goal_radius`` of the goal), ``goals_reached`` (count in this episode, for the dynamic goal),
+    ``goal`` (task-frame goal x, y) and ``goal_distance``.
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import primitives  # registers the DiffDrive/* ids with the forward-to-goal objective
+    env = gym.make("DiffDrive/ForwardToGoal-v0", goal_radius=0.5, lidar_noise_std=0.0)
+    ```
+
+    | Parameter          | Type           | Default     | Description                                       |
+    |--------------------|----------------|-------------|---------------------------------------------------|
+    | ``world``          | str or World   | "training"  | the arena (``envs.worlds.WORLDS``)                |
+    | ``objective``      | Objective      | required    | reward, termination and goal feature              |
+    | ``goal_radius``    | float          | 0.5         | metres; within it the goal counts as reached      |
+    | ``goal_distance``  | float or range | world's     | override of the goal distance ahead (m)           |
+    | ``lidar_noise_std``| float          | 0.0         | Gaussian range noise on hits (m), env's own RNG   |
+    | ``lidar_dropout``  | float          | 0.0         | probability a ray reports no hit, env's own RNG   |
+    | ``physics_substeps``| int           | 4           | physics steps per env step                        |
+    | ``render_mode``    | str or None    | None        | "rgb_array" (TinyRenderer, headless)              |
+
+    ## Version History
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1.0 / (4 * TIME_STEP))}
+
+    def __init__(
+        self,
+        world: str | World = "training",
+        objective: Objective | None = None,
+        *,
+        goal_radius: float = 0.5,
+        goal_distance: float | tuple[float, float] | None = None,
+        lidar_noise_std: float = 0.0,
+        lidar_dropout: float = 0.0,
+        physics_substeps: int = 4,
+        render_mode: str | None = None,
+    ) -> None:
+        if objective is None:
+            raise TypeError("DiffDriveEnv needs an objective (e.g. primitives' ForwardToGoalObjective)")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} is not supported; expected None or 'rgb_array'")
+        if goal_radius <= 0.0:
+            raise ValueError(f"goal_radius must be positive (m), got {goal_radius}")
+        if physics_substeps < 1:
+            raise ValueError(f"physics_substeps must be >= 1, got {physics_substeps}")
+        self.world = get_world(world) if isinstance(world, str) else world
+        if goal_distance is not None:
+            self.world = self.world.with_overrides(goal_distance=goal_distance)
+        self.objective = objective
+        self.goal_radius = goal_radius
+        self.physics_substeps = physics_substeps
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / (physics_substeps * TIME_STEP))}
+
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (ACTION_SIZE,), dtype=np.float32)
+        self.observation_space = _observation_space()
+
+        self._p = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        self._build_world()
+        self.lidar = Lidar(
+            self._p, self.car.body, self.car.lidar_link, noise_std=lidar_noise_std, dropout=lidar_dropout
+        )
+        self._frame = TaskFrame()
+        self._goal = np.zeros(2)
+        self._start_goal_distance = 1.0
+        self._goals_reached = 0
+
+    # -- world construction -------------------------------------------------------------------
+    def _build_world(self) -> None:
+        p = self._p
+        p.setGravity(0, 0, -9.81)
+        p.setTimeStep(TIME_STEP)
+        self.car = Racecar(p)
+        self.ground = p.loadURDF("plane.urdf")
+        self.wall_bodies: frozenset[int] = frozenset(self._add_wall(w) for w in self.world.walls)
+        marker = p.createVisualShape(p.GEOM_CYLINDER, radius=self.goal_radius, length=0.01, rgbaColor=[0.1, 0.8, 0.2, 0.6])
+        self.goal_marker = p.createMultiBody(baseMass=0, baseVisualShapeIndex=marker, basePosition=[0, 0, 0.005])
+        for _ in range(50):  # let the suspension settle once; every reset restores this state
+            p.stepSimulation()
+        self._settled = p.saveState()
+
+    def _add_wall(self, wall) -> int:
+        p = self._p
+        hx, hy = wall.half_extents
+        half = [hx, hy, wall.height / 2]
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half)
+        visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.55, 0.6, 1])
+        return p.createMultiBody(0, shape, visual, [wall.center[0], wall.center[1], wall.height / 2])
+
+    # -- gymnasium API ------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode; ``options`` may set ``goal_distance`` (m) for this episode only."""
+        super().reset(seed=seed)
+        world = self.world
+        rng = self.np_random
+        jx, jy = world.start_jitter
+        x = world.start[0] + rng.uniform(-jx, jx)
+        y = world.start[1] + rng.uniform(-jy, jy)
+        yaw = math.pi / 2 + rng.uniform(-world.yaw_jitter, world.yaw_jitter)
+        distance = float(rng.uniform(*world.goal_distance))
+        if options and "goal_distance" in options:
+            distance = float(options["goal_distance"])
+            if distance <= 0.0:
+                raise ValueError(f"options['goal_distance'] must be positive (m), got {distance}")
+
+        self._p.restoreState(self._settled)
+        self.car.place(x, y, yaw)
+        self._frame = TaskFrame((x, y), math.pi / 2)
+        self._goals_reached = 0
+        self.set_goal((0.0, distance))
+        self._start_goal_distance = distance
+        obs, info = self._observe(collided=False)
+        return obs, info
+
+    def step(self, action):
+        """Hold ``action`` for ``physics_substeps`` physics steps and report the outcome."""
+        throttle, steering = validate_action(action)
+        self.car.apply_action(throttle, steering)
+        collided = False
+        for _ in range(self.physics_substeps):
+            self._p.stepSimulation()
+            collided = collided or self._touching_wall()
+        obs, info = self._observe(collided)
+        s = self._situation
+        reward, components = self.objective.reward(s)
+        info.update({f"reward_{k}": v for k, v in components.items()})
+        terminated = self.objective.terminated(s)
+        if s.goal_reached and self.world.goal_advance is not None:
+            self._goals_reached += 1
+            self.set_goal((s.goal[0], s.goal[1] + self.world.goal_advance))
+        elif s.goal_reached:
+            self._goals_reached = max(self._goals_reached, 1)
+        info["goals_reached"] = self._goals_reached
+        return obs, float(reward), bool(terminated), False, info
+
+    def set_goal(self, goal_xy: tuple[float, float]) -> None:
+        """Move the goal to ``goal_xy`` in the episode's task frame (the composer sets each leg's goal)."""
+        self._goal = np.array(goal_xy, dtype=np.float64)
+        wx, wy, _ = self._frame.points_to_world(np.array([goal_xy[0], goal_xy[1], 0.0]))
+        self._p.resetBasePositionAndOrientation(self.goal_marker, [wx, wy, 0.005], [0, 0, 0, 1])
+
+    @property
+    def task_frame(self) -> TaskFrame:
+        """The episode's task frame, described in world coordinates."""
+        return self._frame
+
+    @property
+    def goal(self) -> np.ndarray:
+        """(2,) the current goal in the task frame."""
+        return self._goal.copy()
+
+    def render(self):
+        """An RGB frame (240, 320, 3) uint8 from a chase camera, through PyBullet's TinyRenderer."""
+        if self.render_mode != "rgb_array":
+            return None
+        p = self._p
+        pos, orn = p.getBasePositionAndOrientation(self.car.body)
+        yaw = math.degrees(self.car.heading_of(orn))
+        view = p.computeViewMatrixFromYawPitchRoll(pos, 3.0, yaw - 90.0, -35.0, 0.0, 2)
+        proj = p.computeProjectionMatrixFOV(60.0, 320 / 240, 0.1, 50.0)
+        _, _, rgba, _, _ = p.getCameraImage(320, 240, view, proj, renderer=p.ER_TINY_RENDERER)
+        return np.asarray(rgba, dtype=np.uint8).reshape(240, 320, 4)[:, :, :3]
+
+    def close(self):
+        """Disconnect this env's PyBullet client."""
+        if getattr(self, "_p", None) is not None:
+            self._p.disconnect()
+            self._p = None
+
+    # -- internals ----------------------------------------------------------------------------
+    def _touching_wall(self) -> bool:
+        walls = self.wall_bodies
+        if not walls:
+            return False
+        return any(c[2] in walls and c[8] <= CONTACT_TOLERANCE for c in self._p.getContactPoints(bodyA=self.car.body))
+
+    def _observe(self, collided: bool) -> tuple[np.ndarray, dict]:
+        p, frame = self._p, self._frame
+        pos, orn = p.getBasePositionAndOrientation(self.car.body)
+        lin, ang = p.getBaseVelocity(self.car.body)
+        position = frame.points_to_frame(np.asarray(pos))
+        orientation = frame.quaternion_to_frame(np.asarray(orn))
+        linear = frame.vectors_to_frame(np.asarray(lin))
+        angular = frame.vectors_to_frame(np.asarray(ang))
+        fraction, hits = self.lidar.scan(self.np_random)
+        planar = math.hypot(self._goal[0] - position[0], self._goal[1] - position[1])
+        self._situation = s = Situation(
+            position=position,
+            orientation=orientation,
+            linear_velocity=linear,
+            angular_velocity=angular,
+            goal=self._goal,
+            start_goal_distance=self._start_goal_distance,
+            top_speed=TOP_SPEED,
+            collided=collided,
+            goal_reached=planar <= self.goal_radius,
+        )
+        obs = np.empty(OBS_SIZE, dtype=np.float32)
+        obs[0:3] = position
+        obs[3:7] = np.clip(orientation, -1.0, 1.0)
+        obs[7] = self.objective.goal_feature(s)
+        obs[8:11] = linear
+        obs[11:14] = angular
+        obs[OBS_LAYOUT["lidar_hit_fraction"]] = fraction
+        obs[OBS_LAYOUT["lidar_hit_point"]] = frame.points_to_frame(hits).ravel()
+        info = {
+            "collided": collided,
+            "goal_reached": s.goal_reached,
+            "goal_distance": planar,
+            "goal": self._goal.copy(),
+            "goals_reached": self._goals_reached,
+        }
+        return obs, info
+
+
+def _observation_space() -> gym.spaces.Box:
+    low = np.full(OBS_SIZE, -np.inf, dtype=np.float32)
+    high = np.full(OBS_SIZE, np.inf, dtype=np.float32)
+    low[OBS_LAYOUT["orientation"]], high[OBS_LAYOUT["orientation"]] = -1.0, 1.0
+    low[OBS_LAYOUT["lidar_hit_fraction"]], high[OBS_LAYOUT["lidar_hit_fraction"]] = 0.0, 1.0
+    return gym.spaces.Box(low, high, dtype=np.float32)

@@ -1,0 +1,105 @@
+"""Task frames: a planar rigid transform whose +y axis points toward a goal."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from envs.layout import OBS_LAYOUT
+
+
+def _quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of quaternions in PyBullet's (x, y, z, w) order; broadcasts over leading axes."""
+    ax, ay, az, aw = np.moveaxis(a, -1, 0)
+    bx, by, bz, bw = np.moveaxis(b, -1, 0)
+    return np.stack(
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ],
+        axis=-1,
+    )
+
+
+@dataclass(frozen=True)
+class TaskFrame:
+    """A frame in the ground plane: origin ``(x, y)`` and the world yaw of its +y axis.
+
+    ``heading`` is the world angle (radians, counter-clockwise from world +x) of the direction the
+    frame calls +y, so a goal straight along ``heading`` from ``origin`` lies on the frame's +y axis.
+    Heights (z) are left unchanged.
+    """
+
+    origin: tuple[float, float] = (0.0, 0.0)
+    heading: float = math.pi / 2
+
+    @staticmethod
+    def toward(origin: tuple[float, float], goal: tuple[float, float]) -> TaskFrame:
+        """The frame at ``origin`` whose +y axis points at ``goal``."""
+        dx, dy = goal[0] - origin[0], goal[1] - origin[1]
+        if dx == 0.0 and dy == 0.0:
+            raise ValueError(f"goal {goal} equals the frame origin {origin}: no direction to point +y at")
+        return TaskFrame((float(origin[0]), float(origin[1])), math.atan2(dy, dx))
+
+    @property
+    def yaw_offset(self) -> float:
+        """Rotation (radians) from the world frame to this frame's axes."""
+        return self.heading - math.pi / 2
+
+    def _rotation(self) -> np.ndarray:
+        """(3, 3) matrix that maps world vectors into this frame."""
+        c, s = math.cos(self.yaw_offset), math.sin(self.yaw_offset)
+        return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+
+    def vectors_to_frame(self, v: np.ndarray) -> np.ndarray:
+        """World vectors ``(..., 3)`` (velocities, directions) expressed in this frame."""
+        return v @ self._rotation().T
+
+    def points_to_frame(self, p: np.ndarray) -> np.ndarray:
+        """World points ``(..., 3)`` expressed in this frame."""
+        shifted = np.array(p, dtype=np.float64, copy=True)
+        shifted[..., 0] -= self.origin[0]
+        shifted[..., 1] -= self.origin[1]
+        return self.vectors_to_frame(shifted)
+
+    def points_to_world(self, p: np.ndarray) -> np.ndarray:
+        """Points ``(..., 3)`` of this frame expressed in the world."""
+        world = np.asarray(p, dtype=np.float64) @ self._rotation()
+        world[..., 0] += self.origin[0]
+        world[..., 1] += self.origin[1]
+        return world
+
+    def quaternion_to_frame(self, q: np.ndarray) -> np.ndarray:
+        """A world orientation ``(..., 4)`` (x, y, z, w) expressed in this frame."""
+        half = -0.5 * self.yaw_offset
+        inverse = np.array([0.0, 0.0, math.sin(half), math.cos(half)])
+        return _quat_multiply(inverse, np.asarray(q, dtype=np.float64))
+
+    def relative_to(self, parent: TaskFrame) -> TaskFrame:
+        """This frame described in the coordinates of ``parent`` (both given in the world)."""
+        (x, y, _), = parent.points_to_frame(np.array([[self.origin[0], self.origin[1], 0.0]]))
+        return TaskFrame((float(x), float(y)), self.heading - parent.yaw_offset)
+
+
+def reframe_observation(obs: np.ndarray, frame: TaskFrame, goal_distance: float | None = None) -> np.ndarray:
+    """Re-express observations ``(..., 414)`` given in some frame F into ``frame`` (described in F).
+
+    Positions, hit points, velocities and the orientation are transformed; the lidar hit fractions
+    do not depend on the frame. ``goal_distance``, when given, replaces the goal-distance value,
+    since a new frame usually comes with a new goal. Returns a new float32 array.
+    """
+    obs = np.asarray(obs, dtype=np.float64)
+    out = obs.copy()
+    out[..., OBS_LAYOUT["position"]] = frame.points_to_frame(obs[..., OBS_LAYOUT["position"]])
+    out[..., OBS_LAYOUT["orientation"]] = frame.quaternion_to_frame(obs[..., OBS_LAYOUT["orientation"]])
+    for name in ("linear_velocity", "angular_velocity"):
+        out[..., OBS_LAYOUT[name]] = frame.vectors_to_frame(obs[..., OBS_LAYOUT[name]])
+    hits = obs[..., OBS_LAYOUT["lidar_hit_point"]].reshape(*obs.shape[:-1], -1, 3)
+    out[..., OBS_LAYOUT["lidar_hit_point"]] = frame.points_to_frame(hits).reshape(*obs.shape[:-1], -1)
+    if goal_distance is not None:
+        out[..., OBS_LAYOUT["goal_distance"]] = goal_distance
+    return out.astype(np.float32)

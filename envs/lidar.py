@@ -1,0 +1,72 @@
+"""A planar lidar: one ``rayTestBatch`` per scan from the racecar's ``hokuyo_joint`` link."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from envs.layout import NUM_RAYS
+
+
+class Lidar:
+    """``num_rays`` rays in a forward fan of ``fov`` radians, from ``min_range`` to ``max_range`` metres.
+
+    Ray ``i`` points at angle ``-fov/2 + i * fov/(num_rays-1)`` from the car's nose (counter-clockwise
+    positive, so ray 0 is on the right). A ray's hit fraction is where along the segment
+    [min_range, max_range] it hit (1.0 for no hit). Optional range noise (Gaussian, std in metres)
+    and dropout (probability that a ray reports no hit) come from the ``rng`` the env owns.
+    """
+
+    def __init__(
+        self,
+        client,
+        body: int,
+        link: int,
+        *,
+        num_rays: int = NUM_RAYS,
+        fov: float = math.radians(270.0),
+        min_range: float = 0.25,
+        max_range: float = 8.0,
+        noise_std: float = 0.0,
+        dropout: float = 0.0,
+    ) -> None:
+        if noise_std < 0.0:
+            raise ValueError(f"lidar noise_std must be >= 0 metres, got {noise_std}")
+        if not 0.0 <= dropout <= 1.0:
+            raise ValueError(f"lidar dropout must be a probability in [0, 1], got {dropout}")
+        self._p, self._body, self._link = client, body, link
+        self.num_rays, self.fov = num_rays, fov
+        self.min_range, self.max_range = min_range, max_range
+        self.noise_std, self.dropout = noise_std, dropout
+        angles = np.linspace(-fov / 2, fov / 2, num_rays)
+        self.angles = angles
+        self._directions = np.stack([np.cos(angles), np.sin(angles), np.zeros(num_rays)], axis=1)
+
+    def scan(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Cast the fan. Returns hit fractions ``(num_rays,)`` and world hit points ``(num_rays, 3)``.
+
+        A ray that hits nothing reports fraction 1.0 and the point at ``max_range`` along the ray.
+        """
+        origin, orn = self._p.getLinkState(self._body, self._link)[:2]
+        rotation = np.asarray(self._p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        directions = self._directions @ rotation.T
+        origin = np.asarray(origin)
+        starts = origin + self.min_range * directions
+        ends = origin + self.max_range * directions
+        results = self._p.rayTestBatch(starts.tolist(), ends.tolist())
+        fraction = np.fromiter((r[2] for r in results), dtype=np.float64, count=self.num_rays)
+        if self.noise_std > 0.0 or self.dropout > 0.0:
+            fraction = self._corrupt(fraction, rng)
+        points = starts + fraction[:, None] * (ends - starts)
+        return fraction, points
+
+    def _corrupt(self, fraction: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        span = self.max_range - self.min_range
+        hit = fraction < 1.0
+        if self.noise_std > 0.0:
+            noisy = fraction + rng.normal(0.0, self.noise_std, self.num_rays) / span
+            fraction = np.where(hit, np.clip(noisy, 0.0, 1.0 - 1e-6), fraction)
+        if self.dropout > 0.0:
+            fraction = np.where(rng.random(self.num_rays) < self.dropout, 1.0, fraction)
+        return fraction

@@ -1,0 +1,55 @@
+"""The contract between the simulator and a primitive: what it is rewarded for and when it ends."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Situation:
+    """What the simulator knows after a step, in the episode's task frame (+y toward the goal).
+
+    Attributes:
+        position: (3,) base position, metres.
+        orientation: (4,) base orientation quaternion (x, y, z, w).
+        linear_velocity: (3,) base linear velocity, m/s.
+        angular_velocity: (3,) base angular velocity, rad/s.
+        goal: (2,) goal position (x, y), metres.
+        start_goal_distance: distance from the start to the goal along +y at the episode's start, metres.
+        top_speed: the car's top speed, m/s, for normalising velocities.
+        collided: the car touched or penetrated a wall during the step.
+        goal_reached: the base is within the goal radius of the goal.
+    """
+
+    position: np.ndarray
+    orientation: np.ndarray
+    linear_velocity: np.ndarray
+    angular_velocity: np.ndarray
+    goal: np.ndarray
+    start_goal_distance: float
+    top_speed: float
+    collided: bool
+    goal_reached: bool
+
+
+class Objective(ABC):
+    """A primitive's objective: its reward, its termination rule and its goal feature.
+
+    The simulator computes the physics and the events (collision, goal reached); the objective turns
+    them into the learning signal, so each primitive brings its own without touching the world.
+    """
+
+    @abstractmethod
+    def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
+        """The step's reward and its named components (each reported in ``info``)."""
+
+    @abstractmethod
+    def terminated(self, s: Situation) -> bool:
+        """Whether the episode ends for good (not a time limit)."""
+
+    @abstractmethod
+    def goal_feature(self, s: Situation) -> float:
+        """The observation's goal value (the thesis's "distance to goal")."""

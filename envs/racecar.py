@@ -1,0 +1,77 @@
+"""PyBullet's differential-drive racecar: loading, the gear constraints, actuation and state."""
+
+from __future__ import annotations
+
+import math
+
+import pybullet_data
+
+URDF = "racecar/racecar_differential.urdf"
+
+WHEEL_SPEED = 20.0
+"""Wheel target angular velocity (rad/s) at full throttle."""
+WHEEL_RADIUS = 0.05
+TOP_SPEED = WHEEL_SPEED * WHEEL_RADIUS
+"""Forward speed at full throttle on flat ground (m/s), used to normalise velocities."""
+MOTOR_FORCE = 20.0
+"""Maximum motor force (N·m) on each driven differential ring."""
+STEERING_ANGLE = 0.5
+"""Steering hinge angle (rad) at full steering; positive steering turns left."""
+
+_DRIVEN = (8, 15)
+_STEERING = (0, 2)
+_GEARS = (  # (parent link, child link, gear ratio, aux link): PyBullet's racecar differential
+    (9, 11, 1, None),
+    (10, 13, -1, None),
+    (9, 13, -1, None),
+    (16, 18, 1, None),
+    (16, 19, -1, None),
+    (17, 19, -1, None),
+    (1, 18, -1, 15),
+    (3, 19, -1, 15),
+)
+LIDAR_JOINT = "hokuyo_joint"
+REST_HEIGHT = 0.051
+"""Base height (m) of the car resting on flat ground."""
+
+
+class Racecar:
+    """One racecar in one PyBullet client."""
+
+    def __init__(self, client) -> None:
+        self._p = client
+        client.setAdditionalSearchPath(pybullet_data.getDataPath())
+        self.body = client.loadURDF(URDF, [0.0, 0.0, REST_HEIGHT], [0, 0, 0, 1])
+        for joint in range(client.getNumJoints(self.body)):
+            client.setJointMotorControl2(self.body, joint, client.VELOCITY_CONTROL, targetVelocity=0, force=0)
+        for parent, child, ratio, aux in _GEARS:
+            c = client.createConstraint(
+                self.body, parent, self.body, child,
+                jointType=client.JOINT_GEAR, jointAxis=[0, 1, 0],
+                parentFramePosition=[0, 0, 0], childFramePosition=[0, 0, 0],
+            )
+            extra = {} if aux is None else {"gearAuxLink": aux}
+            client.changeConstraint(c, gearRatio=ratio, maxForce=10000, **extra)
+        names = [client.getJointInfo(self.body, j)[1].decode() for j in range(client.getNumJoints(self.body))]
+        self.lidar_link = names.index(LIDAR_JOINT)
+
+    def apply_action(self, throttle: float, steering: float) -> None:
+        """Set the motor targets for ``throttle`` and ``steering``, each in [-1, 1]."""
+        p = self._p
+        target = throttle * WHEEL_SPEED
+        for joint in _DRIVEN:
+            p.setJointMotorControl2(self.body, joint, p.VELOCITY_CONTROL, targetVelocity=target, force=MOTOR_FORCE)
+        angle = steering * STEERING_ANGLE
+        for joint in _STEERING:
+            p.setJointMotorControl2(self.body, joint, p.POSITION_CONTROL, targetPosition=angle)
+
+    def place(self, x: float, y: float, yaw: float) -> None:
+        """Put the car at rest at ``(x, y)`` with its nose pointing at world angle ``yaw``."""
+        quat = self._p.getQuaternionFromEuler([0.0, 0.0, yaw])
+        self._p.resetBasePositionAndOrientation(self.body, [x, y, REST_HEIGHT], quat)
+        self._p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
+
+    def heading_of(self, orientation) -> float:
+        """World yaw (radians) of the car's nose for a base orientation quaternion."""
+        x, y, z, w = orientation
+        return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

@@ -1,0 +1,41 @@
+"""The forward-to-goal primitive's spec and its registration."""
+
+from __future__ import annotations
+
+
+from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
+from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env
+from primitives.registry import register_primitive
+from primitives.spec import Condition, PrimitiveSpec
+
+GOAL_CONE = 0.35
+"""rad: the goal must lie within this angle of the car's nose for the primitive to start (about 20°)."""
+
+SPEC = register_primitive(
+    PrimitiveSpec(
+        name="forward-to-goal",
+        description="Drive forward along the task frame's +y to a goal ahead without touching a wall.",
+        make_env=make_env,
+        train_world="training",
+        transfer_worlds=("dynamic-goal", "boundary-free", "continuous-path"),
+        gym_ids=GYM_IDS,
+        objective="thesis equations 1-5: (collision + closeness + linear velocity + angular velocity) / 5",
+        obs_layout=OBS_LAYOUT,
+        obs_size=OBS_SIZE,
+        action_low=(-1.0, -1.0),
+        action_high=(1.0, 1.0),
+        action_names=("throttle", "steering"),
+        frame="task frame: origin at the start of the step, +y toward the goal",
+        control_rate_hz=1.0 / (4 * TIME_STEP),
+        max_episode_steps=MAX_EPISODE_STEPS,
+        success=(Condition("goal_distance", "<=", 0.5, "base within the goal radius"),),
+        termination=(Condition("collided", "==", 1.0, "touched a wall"),),
+        initiation=(
+            Condition("speed", "<=", 0.6, "trained from rest; starts at moderate speed at most (m/s)"),
+            Condition("goal_bearing", "<=", GOAL_CONE, "goal ahead within the training cone (rad)"),
+        ),
+        sensor={"beams": 100, "field_of_view_deg": 270.0, "min_range_m": 0.25, "max_range_m": 8.0},
+    )
+)
+
+__all__ = ["GOAL_CONE", "SPEC"]

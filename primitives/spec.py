@@ -1,0 +1,92 @@
+"""What a primitive is: the one description the learners, the exporter and the composer share."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+
+
+@dataclass(frozen=True)
+class Condition:
+    """A condition the composer can evaluate on a step's state, e.g. ``speed <= 0.3`` m/s.
+
+    ``quantity`` names a scalar the composer computes from the task-frame state:
+    ``speed`` (m/s), ``goal_distance`` (m), ``goal_bearing`` (|angle| between the car's nose and the
+    goal, radians), ``collided`` (0/1), ``steps`` (steps in the current step of a task).
+    ``op`` is one of ``<=``, ``>=``, ``==``.
+    """
+
+    quantity: str
+    op: str
+    value: float
+    description: str = ""
+
+    def holds(self, value: float) -> bool:
+        """Whether the condition holds for a measured ``value``."""
+        if self.op == "<=":
+            return value <= self.value
+        if self.op == ">=":
+            return value >= self.value
+        if self.op == "==":
+            return value == self.value
+        raise ValueError(f"condition on {self.quantity!r} has operator {self.op!r}; expected '<=', '>=' or '=='")
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready form (the manifest's)."""
+        return {"quantity": self.quantity, "op": self.op, "value": self.value, "description": self.description}
+
+
+@dataclass(frozen=True)
+class PrimitiveSpec:
+    """One primitive: its world, objective, spaces, conditions and training presets.
+
+    Attributes:
+        name: registry key, e.g. ``"forward-to-goal"``.
+        description: one line for ``primitives list``.
+        make_env: ``make_env(world, **kwargs) -> gym.Env`` without a time limit (the spec's
+            ``max_episode_steps`` is applied by ``make``).
+        train_world: world the primitive trains in.
+        transfer_worlds: unseen worlds of its transfer tests.
+        gym_ids: world name -> registered gymnasium id.
+        objective: one line on the reward and its components.
+        obs_layout: named slices of the observation, and ``obs_size``.
+        action_low, action_high: action bounds.
+        action_names: what each action component means.
+        frame: what frame the observation is in.
+        control_rate_hz: env steps per second.
+        max_episode_steps: time limit of an episode.
+        success: when an episode (or a task step) counts as a success.
+        termination: conditions that end an episode.
+        initiation: conditions under which the primitive may start (checked by the composer).
+        presets: preset name -> algorithm -> learner config (resolved by the learners).
+        sensor: the lidar's beams, field of view and range, for the manifest.
+    """
+
+    name: str
+    description: str
+    make_env: Callable[..., gym.Env]
+    train_world: str
+    transfer_worlds: tuple[str, ...]
+    gym_ids: Mapping[str, str]
+    objective: str
+    obs_layout: Mapping[str, slice]
+    obs_size: int
+    action_low: tuple[float, ...]
+    action_high: tuple[float, ...]
+    action_names: tuple[str, ...]
+    frame: str
+    control_rate_hz: float
+    max_episode_steps: int
+    success: tuple[Condition, ...]
+    termination: tuple[Condition, ...]
+    initiation: tuple[Condition, ...]
+    presets: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    sensor: Mapping[str, Any] = field(default_factory=dict)
+
+    def make(self, world: str | None = None, **kwargs) -> gym.Env:
+        """The primitive's env in ``world`` (default: its training world) with its time limit."""
+        env = self.make_env(world or self.train_world, **kwargs)
+        return gym.wrappers.TimeLimit(env, max_episode_steps=self.max_episode_steps)
