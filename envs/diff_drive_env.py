@@ -30,7 +30,7 @@ def validate_action(action: Any) -> np.ndarray:
         raise ValueError(f"action has shape {a.shape}, expected ({ACTION_SIZE},) = [throttle, steering]")
     if not np.isfinite(a).all():
         raise ValueError(f"action {a.tolist()} is not finite; expected two finite values in [-1, 1]")
-    return np.clip(a, -1.0, 1.0)
+    return np.minimum(np.maximum(a, -1.0), 1.0)
 
 
 class DiffDriveEnv(gym.Env):
@@ -64,11 +64,11 @@ class DiffDriveEnv(gym.Env):
     |---------|---------------------------|------------------------------------------------------|-------|
     | 0-2     | ``position``              | base position (x, y, z), task frame                  | m     |
     | 3-6     | ``orientation``           | base orientation quaternion (x, y, z, w), task frame | -     |
-    | 7       | ``goal_distance``         | the objective's goal feature (forward-to-goal: planar distance to the goal) | m |
+    | 7       | ``goal_distance``         | the objective's goal feature (forward-to-goal: planar distance) | m |
     | 8-10    | ``linear_velocity``       | base linear velocity, task frame                     | m/s   |
     | 11-13   | ``angular_velocity``      | base angular velocity, task frame                    | rad/s |
     | 14-113  | ``lidar_hit_fraction``    | per ray, where along [0.25 m, 8 m] it hit; 1.0 = no hit | -  |
-    | 114-413 | ``lidar_hit_point``       | per ray (x, y, z) of the hit, task frame; a ray that hits nothing reports its end point at 8 m | m |
+    | 114-413 | ``lidar_hit_point``       | per ray (x, y, z) of the hit, task frame; no hit: the ray's end at 8 m | m |
 
     Ray ``i`` of 100 points at ``-135° + i * 270°/99`` from the car's nose (ray 0 on the right). With
     no goal the car faces +y, so its nose is the task frame's +y axis at the nominal start.
@@ -148,6 +148,12 @@ class DiffDriveEnv(gym.Env):
 
         self._p = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
         self._build_world()
+        # bound once: BulletClient's attribute lookup costs more than these calls themselves
+        p = self._p
+        self._step_simulation = p.stepSimulation
+        self._contact_points = p.getContactPoints
+        self._base_pose = p.getBasePositionAndOrientation
+        self._base_velocity = p.getBaseVelocity
         self.lidar = Lidar(
             self._p, self.car.body, self.car.lidar_link, noise_std=lidar_noise_std, dropout=lidar_dropout
         )
@@ -163,20 +169,28 @@ class DiffDriveEnv(gym.Env):
         p.setTimeStep(TIME_STEP)
         self.car = Racecar(p)
         self.ground = p.loadURDF("plane.urdf")
-        self.wall_bodies: frozenset[int] = frozenset(self._add_wall(w) for w in self.world.walls)
-        marker = p.createVisualShape(p.GEOM_CYLINDER, radius=self.goal_radius, length=0.01, rgbaColor=[0.1, 0.8, 0.2, 0.6])
+        self.walls = self._add_walls(self.world.walls)
+        marker = p.createVisualShape(
+            p.GEOM_CYLINDER, radius=self.goal_radius, length=0.01, rgbaColor=[0.1, 0.8, 0.2, 0.6]
+        )
         self.goal_marker = p.createMultiBody(baseMass=0, baseVisualShapeIndex=marker, basePosition=[0, 0, 0.005])
         for _ in range(50):  # let the suspension settle once; every reset restores this state
             p.stepSimulation()
         self._settled = p.saveState()
 
-    def _add_wall(self, wall) -> int:
+    def _add_walls(self, walls) -> int | None:
+        """All walls as one static body with a compound shape (one contact query per substep)."""
+        if not walls:
+            return None
         p = self._p
-        hx, hy = wall.half_extents
-        half = [hx, hy, wall.height / 2]
-        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half)
-        visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.55, 0.6, 1])
-        return p.createMultiBody(0, shape, visual, [wall.center[0], wall.center[1], wall.height / 2])
+        n = len(walls)
+        halves = [[w.half_extents[0], w.half_extents[1], w.height / 2] for w in walls]
+        centres = [[w.center[0], w.center[1], w.height / 2] for w in walls]
+        shape = p.createCollisionShapeArray([p.GEOM_BOX] * n, halfExtents=halves, collisionFramePositions=centres)
+        visual = p.createVisualShapeArray(
+            [p.GEOM_BOX] * n, halfExtents=halves, visualFramePositions=centres, rgbaColors=[[0.55, 0.55, 0.6, 1]] * n
+        )
+        return p.createMultiBody(0, shape, visual, [0, 0, 0])
 
     # -- gymnasium API ------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -209,7 +223,7 @@ class DiffDriveEnv(gym.Env):
         self.car.apply_action(throttle, steering)
         collided = False
         for _ in range(self.physics_substeps):
-            self._p.stepSimulation()
+            self._step_simulation()
             collided = collided or self._touching_wall()
         obs, info = self._observe(collided)
         s = self._situation
@@ -260,19 +274,18 @@ class DiffDriveEnv(gym.Env):
 
     # -- internals ----------------------------------------------------------------------------
     def _touching_wall(self) -> bool:
-        walls = self.wall_bodies
-        if not walls:
+        if self.walls is None:
             return False
-        return any(c[2] in walls and c[8] <= CONTACT_TOLERANCE for c in self._p.getContactPoints(bodyA=self.car.body))
+        return any(c[8] <= CONTACT_TOLERANCE for c in self._contact_points(self.car.body, self.walls))
 
     def _observe(self, collided: bool) -> tuple[np.ndarray, dict]:
-        p, frame = self._p, self._frame
-        pos, orn = p.getBasePositionAndOrientation(self.car.body)
-        lin, ang = p.getBaseVelocity(self.car.body)
-        position = frame.points_to_frame(np.asarray(pos))
+        frame = self._frame
+        pos, orn = self._base_pose(self.car.body)
+        lin, ang = self._base_velocity(self.car.body)
+        rows = np.array((pos, lin, ang))
+        rows[0] -= frame.origin_xyz
+        position, linear, angular = frame.vectors_to_frame(rows)  # one matmul for all three
         orientation = frame.quaternion_to_frame(np.asarray(orn))
-        linear = frame.vectors_to_frame(np.asarray(lin))
-        angular = frame.vectors_to_frame(np.asarray(ang))
         fraction, hits = self.lidar.scan(self.np_random)
         planar = math.hypot(self._goal[0] - position[0], self._goal[1] - position[1])
         self._situation = s = Situation(
@@ -288,7 +301,7 @@ class DiffDriveEnv(gym.Env):
         )
         obs = np.empty(OBS_SIZE, dtype=np.float32)
         obs[0:3] = position
-        obs[3:7] = np.clip(orientation, -1.0, 1.0)
+        obs[3:7] = orientation
         obs[7] = self.objective.goal_feature(s)
         obs[8:11] = linear
         obs[11:14] = angular

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,6 +36,16 @@ class TaskFrame:
 
     origin: tuple[float, float] = (0.0, 0.0)
     heading: float = math.pi / 2
+    origin_xyz: np.ndarray = field(init=False, repr=False, compare=False)
+    """(3,) the origin as a point at ground height."""
+
+    def __post_init__(self) -> None:
+        c, s = math.cos(self.yaw_offset), math.sin(self.yaw_offset)
+        half = -0.5 * self.yaw_offset
+        # cached: the env transforms every step's observation with these
+        object.__setattr__(self, "_world_to_frame", np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]))
+        object.__setattr__(self, "_inverse_yaw", np.array([0.0, 0.0, math.sin(half), math.cos(half)]))
+        object.__setattr__(self, "origin_xyz", np.array([self.origin[0], self.origin[1], 0.0]))
 
     @staticmethod
     def toward(origin: tuple[float, float], goal: tuple[float, float]) -> TaskFrame:
@@ -50,37 +60,29 @@ class TaskFrame:
         """Rotation (radians) from the world frame to this frame's axes."""
         return self.heading - math.pi / 2
 
-    def _rotation(self) -> np.ndarray:
-        """(3, 3) matrix that maps world vectors into this frame."""
-        c, s = math.cos(self.yaw_offset), math.sin(self.yaw_offset)
-        return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
-
     def vectors_to_frame(self, v: np.ndarray) -> np.ndarray:
         """World vectors ``(..., 3)`` (velocities, directions) expressed in this frame."""
-        return v @ self._rotation().T
+        return v @ self._world_to_frame.T
 
     def points_to_frame(self, p: np.ndarray) -> np.ndarray:
         """World points ``(..., 3)`` expressed in this frame."""
-        shifted = np.array(p, dtype=np.float64, copy=True)
-        shifted[..., 0] -= self.origin[0]
-        shifted[..., 1] -= self.origin[1]
-        return self.vectors_to_frame(shifted)
+        return (np.asarray(p, dtype=np.float64) - self.origin_xyz) @ self._world_to_frame.T
 
     def points_to_world(self, p: np.ndarray) -> np.ndarray:
         """Points ``(..., 3)`` of this frame expressed in the world."""
-        world = np.asarray(p, dtype=np.float64) @ self._rotation()
-        world[..., 0] += self.origin[0]
-        world[..., 1] += self.origin[1]
-        return world
+        return np.asarray(p, dtype=np.float64) @ self._world_to_frame + self.origin_xyz
 
     def quaternion_to_frame(self, q: np.ndarray) -> np.ndarray:
         """A world orientation ``(..., 4)`` (x, y, z, w) expressed in this frame."""
-        half = -0.5 * self.yaw_offset
-        inverse = np.array([0.0, 0.0, math.sin(half), math.cos(half)])
-        return _quat_multiply(inverse, np.asarray(q, dtype=np.float64))
+        q = np.asarray(q, dtype=np.float64)
+        if q.ndim == 1:  # the env's per-step case, without the broadcasting machinery
+            _, _, bz, bw = self._inverse_yaw
+            x, y, z, w = q
+            return np.array([bw * x - bz * y, bw * y + bz * x, bw * z + bz * w, bw * w - bz * z])
+        return _quat_multiply(self._inverse_yaw, q)
 
     def relative_to(self, parent: TaskFrame) -> TaskFrame:
-        """This frame described in the coordinates of ``parent`` (both given in the world)."""
+        """The same frame described in the coordinates of ``parent`` (both given in the world)."""
         (x, y, _), = parent.points_to_frame(np.array([[self.origin[0], self.origin[1], 0.0]]))
         return TaskFrame((float(x), float(y)), self.heading - parent.yaw_offset)
 

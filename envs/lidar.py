@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import math
+from operator import itemgetter
 
 import numpy as np
 
 from envs.layout import NUM_RAYS
+
+_hit_fraction = itemgetter(2)
 
 
 class Lidar:
@@ -35,31 +38,36 @@ class Lidar:
             raise ValueError(f"lidar noise_std must be >= 0 metres, got {noise_std}")
         if not 0.0 <= dropout <= 1.0:
             raise ValueError(f"lidar dropout must be a probability in [0, 1], got {dropout}")
-        self._p, self._body, self._link = client, body, link
+        self._body, self._link = body, link
+        self._ray_test_batch = client.rayTestBatch  # bound once, see DiffDriveEnv
+        self._link_state = client.getLinkState
+        self._matrix = client.getMatrixFromQuaternion
         self.num_rays, self.fov = num_rays, fov
         self.min_range, self.max_range = min_range, max_range
         self.noise_std, self.dropout = noise_std, dropout
         angles = np.linspace(-fov / 2, fov / 2, num_rays)
         self.angles = angles
-        self._directions = np.stack([np.cos(angles), np.sin(angles), np.zeros(num_rays)], axis=1)
+        directions = np.stack([np.cos(angles), np.sin(angles), np.zeros(num_rays)], axis=1)
+        self._starts = min_range * directions  # in the lidar link's frame
+        self._spans = (max_range - min_range) * directions
+        self._starts_list = self._starts.tolist()
+        self._ends_list = (max_range * directions).tolist()
 
     def scan(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Cast the fan. Returns hit fractions ``(num_rays,)`` and world hit points ``(num_rays, 3)``.
 
         A ray that hits nothing reports fraction 1.0 and the point at ``max_range`` along the ray.
         """
-        origin, orn = self._p.getLinkState(self._body, self._link)[:2]
-        rotation = np.asarray(self._p.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        directions = self._directions @ rotation.T
-        origin = np.asarray(origin)
-        starts = origin + self.min_range * directions
-        ends = origin + self.max_range * directions
-        results = self._p.rayTestBatch(starts.tolist(), ends.tolist())
-        fraction = np.fromiter((r[2] for r in results), dtype=np.float64, count=self.num_rays)
+        results = self._ray_test_batch(
+            self._starts_list, self._ends_list, parentObjectUniqueId=self._body, parentLinkIndex=self._link
+        )
+        fraction = np.fromiter(map(_hit_fraction, results), dtype=np.float64, count=self.num_rays)
         if self.noise_std > 0.0 or self.dropout > 0.0:
             fraction = self._corrupt(fraction, rng)
-        points = starts + fraction[:, None] * (ends - starts)
-        return fraction, points
+        origin, orn = self._link_state(self._body, self._link)[:2]
+        rotation = np.asarray(self._matrix(orn)).reshape(3, 3)
+        local = self._starts + fraction[:, None] * self._spans
+        return fraction, local @ rotation.T + origin
 
     def _corrupt(self, fraction: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         span = self.max_range - self.min_range

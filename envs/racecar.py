@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import pybullet
 import pybullet_data
 
 URDF = "racecar/racecar_differential.urdf"
@@ -54,16 +55,17 @@ class Racecar:
             client.changeConstraint(c, gearRatio=ratio, maxForce=10000, **extra)
         names = [client.getJointInfo(self.body, j)[1].decode() for j in range(client.getNumJoints(self.body))]
         self.lidar_link = names.index(LIDAR_JOINT)
+        self._motor_control = client.setJointMotorControl2  # bound once: the client's lookup is slow
 
     def apply_action(self, throttle: float, steering: float) -> None:
         """Set the motor targets for ``throttle`` and ``steering``, each in [-1, 1]."""
-        p = self._p
+        control, body = self._motor_control, self.body
         target = throttle * WHEEL_SPEED
         for joint in _DRIVEN:
-            p.setJointMotorControl2(self.body, joint, p.VELOCITY_CONTROL, targetVelocity=target, force=MOTOR_FORCE)
+            control(body, joint, pybullet.VELOCITY_CONTROL, targetVelocity=target, force=MOTOR_FORCE)
         angle = steering * STEERING_ANGLE
         for joint in _STEERING:
-            p.setJointMotorControl2(self.body, joint, p.POSITION_CONTROL, targetPosition=angle)
+            control(body, joint, pybullet.POSITION_CONTROL, targetPosition=angle)
 
     def place(self, x: float, y: float, yaw: float) -> None:
         """Put the car at rest at ``(x, y)`` with its nose pointing at world angle ``yaw``."""

@@ -42,7 +42,9 @@ class World:
     def __post_init__(self) -> None:
         low, high = self.goal_distance
         if not 0.0 < low <= high:
-            raise ValueError(f"world {self.name!r}: goal_distance must be a range 0 < low <= high, got {self.goal_distance}")
+            raise ValueError(
+                f"world {self.name!r}: goal_distance must be a range 0 < low <= high, got {self.goal_distance}"
+            )
         if self.goal_advance is not None and self.goal_advance <= 0.0:
             raise ValueError(f"world {self.name!r}: goal_advance must be positive or None, got {self.goal_advance}")
 

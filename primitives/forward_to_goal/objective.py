@@ -13,14 +13,14 @@ ANGULAR_THRESHOLD = 0.09
 
 @dataclass
 class ForwardToGoalObjective(Objective):
-    """Drive forward along +y to a goal ahead without touching a wall.
+    r"""Drive forward along +y to a goal ahead without touching a wall.
 
-    | Component (``info`` key)       | Equation | Formula                                               | Range   |
-    |--------------------------------|----------|-------------------------------------------------------|---------|
+    | Component (``info`` key)       | Equation | Formula                                             | Range   |
+    |--------------------------------|----------|-----------------------------------------------------|---------|
     | ``reward_collision``           | (1)      | -1 if the car touched a wall this step, else 1         | {-1, 1} |
-    | ``reward_closeness``           | (2)      | 1 - \\|goal_y - y\\| / start distance, clipped           | [-1, 1] |
-    | ``reward_linear_velocity``     | (3)      | 2 (v_y - \\|v_x\\|) / top speed, clipped                 | [-2, 2] |
-    | ``reward_angular_velocity``    | (4)      | -1 if \\|w_x\\|+\\|w_y\\|+\\|w_z\\| > 0.09, else 1 - that sum  | [-1, 1] |
+    | ``reward_closeness``           | (2)      | 1 - |goal_y - y| / start distance, clipped           | [-1, 1] |
+    | ``reward_linear_velocity``     | (3)      | 2 (v_y - |v_x|) / top speed, clipped                 | [-2, 2] |
+    | ``reward_angular_velocity``    | (4)      | -1 if |w_x|+|w_y|+|w_z| > 0.09, else 1 - that sum  | [-1, 1] |
     | reward                         | (5)      | sum of the four / 5                                    | [-1, 1] |
 
     Choices where the thesis is ambiguous:
@@ -30,7 +30,8 @@ class ForwardToGoalObjective(Objective):
       angular velocities in all directions are suppressed to zero", so we read ``1 - (|X|+|Y|+|Z|)``.
     - What ends an episode is not stated. A collision ends it (``terminate_on_collision``, the
       thesis's "sharp -1 signal" then stops the run); reaching the goal does not by default
-      (``terminate_on_goal``), matching its 400-step test episodes whose totals approach 240.
+      (``terminate_on_goal``), matching its 400-step test episodes whose
+      totals approach 240.
     - The goal feature in the observation ("distance to goal") is the planar distance to the goal.
     """
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
 from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env
 from primitives.registry import register_primitive
