@@ -73,13 +73,19 @@ class TaskFrame:
         return np.asarray(p, dtype=np.float64) @ self._world_to_frame + self.origin_xyz
 
     def quaternion_to_frame(self, q: np.ndarray) -> np.ndarray:
-        """A world orientation ``(..., 4)`` (x, y, z, w) expressed in this frame."""
+        """A world orientation ``(..., 4)`` (x, y, z, w) expressed in this frame, with ``w >= 0``.
+
+        q and -q are the same rotation; keeping the sign with ``w >= 0`` gives a policy one input for
+        one orientation, whichever frame it was expressed from.
+        """
         q = np.asarray(q, dtype=np.float64)
         if q.ndim == 1:  # the env's per-step case, without the broadcasting machinery
             _, _, bz, bw = self._inverse_yaw
             x, y, z, w = q
-            return np.array([bw * x - bz * y, bw * y + bz * x, bw * z + bz * w, bw * w - bz * z])
-        return _quat_multiply(self._inverse_yaw, q)
+            out = np.array([bw * x - bz * y, bw * y + bz * x, bw * z + bz * w, bw * w - bz * z])
+            return -out if out[3] < 0.0 else out
+        out = _quat_multiply(self._inverse_yaw, q)
+        return np.where(out[..., 3:4] < 0.0, -out, out)
 
     def relative_to(self, parent: TaskFrame) -> TaskFrame:
         """The same frame described in the coordinates of ``parent`` (both given in the world)."""

@@ -39,3 +39,11 @@ def test_reframe_observation_matches_the_canonical_situation():
 def test_frame_toward_itself_is_refused():
     with pytest.raises(ValueError, match="no direction"):
         TaskFrame.toward((1.0, 1.0), (1.0, 1.0))
+
+
+def test_orientation_keeps_w_non_negative_across_the_half_turn():
+    frame = TaskFrame((0.0, 0.0), -3.1)
+    yaw = 3.0
+    q_world = np.array([0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)])
+    assert frame.quaternion_to_frame(q_world)[3] >= 0.0
+    assert (frame.quaternion_to_frame(np.stack([q_world, -q_world]))[:, 3] >= 0.0).all()

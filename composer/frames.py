@@ -1,0 +1,93 @@
+"""What a step's primitive sees: its task frame, its observation in that frame, and the hand-off quantities.
+
+The env reports observations in the episode's frame (origin at the episode's start, +y along the
+world's path). When a task step starts, the composer puts a new task frame at the car's position
+with +y pointing at the step's goal, exactly the frame the primitive was trained in, and re-expresses
+every observation of the step in it (``envs.reframe_observation``), with the goal distance
+recomputed for the step's goal.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from envs import OBS_LAYOUT, TaskFrame, reframe_observation
+
+QUANTITIES = ("speed", "goal_distance", "goal_bearing", "collided", "steps")
+"""The scalars conditions may name (see ``primitives.Condition``)."""
+
+
+def yaw_of(orientation: np.ndarray) -> float:
+    """World angle (radians) of the car's nose for an (x, y, z, w) quaternion."""
+    x, y, z, w = (float(v) for v in orientation)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def wrap_angle(angle: float) -> float:
+    """``angle`` wrapped into [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def step_frame(obs: np.ndarray, goal: np.ndarray) -> TaskFrame:
+    """The task frame of a step starting now: origin at the car, +y toward ``goal``.
+
+    ``obs``: (414,) and ``goal``: (2,) are in the episode frame; the result is described in it.
+    A goal on top of the car has no direction, so the frame then points along the car's nose.
+    """
+    position = np.asarray(obs[OBS_LAYOUT["position"]], dtype=np.float64)[:2]
+    goal = np.asarray(goal, dtype=np.float64)
+    if math.hypot(*(goal - position)) < 1e-9:
+        return TaskFrame((float(position[0]), float(position[1])), yaw_of(obs[OBS_LAYOUT["orientation"]]))
+    return TaskFrame.toward((float(position[0]), float(position[1])), (float(goal[0]), float(goal[1])))
+
+
+def goal_in_frame(frame: TaskFrame, goal: np.ndarray) -> np.ndarray:
+    """(2,) an episode-frame goal expressed in ``frame``."""
+    return frame.points_to_frame(np.array([goal[0], goal[1], 0.0]))[:2]
+
+
+def step_observation(obs: np.ndarray, frame: TaskFrame, goal: np.ndarray) -> np.ndarray:
+    """(414,) float32: an episode-frame observation re-expressed in the step's ``frame``.
+
+    The goal-distance value becomes the planar distance from the car to ``goal`` (episode frame, (2,)).
+    The orientation quaternion is returned with w >= 0: q and -q are the same rotation, but a
+    reframe across the +-180 degree line flips the sign, and a learned actor only ever saw the
+    training heading's w > 0.
+    """
+    position = np.asarray(obs[OBS_LAYOUT["position"]], dtype=np.float64)
+    distance = math.hypot(goal[0] - position[0], goal[1] - position[1])
+    out = reframe_observation(obs, frame, goal_distance=distance)
+    orientation = OBS_LAYOUT["orientation"]
+    if out[orientation][3] < 0.0:
+        out[orientation] = -out[orientation]
+    return out
+
+
+def quantities(obs: np.ndarray, goal: np.ndarray, *, collided: bool, steps: int) -> dict[str, float]:
+    """The condition quantities for an observation ``(414,)`` and a goal ``(2,)`` in the same frame.
+
+    | Quantity        | Meaning                                                        | Unit |
+    |-----------------|----------------------------------------------------------------|------|
+    | ``speed``       | planar speed of the base                                       | m/s  |
+    | ``goal_distance``| planar distance from the base to the goal                     | m    |
+    | ``goal_bearing``| absolute angle between the car's nose and the direction to the goal | rad |
+    | ``collided``    | 1 if the last env step touched a wall, else 0                  | -    |
+    | ``steps``       | env steps taken in the current task step                       | -    |
+    """
+    position = np.asarray(obs[OBS_LAYOUT["position"]], dtype=np.float64)
+    velocity = np.asarray(obs[OBS_LAYOUT["linear_velocity"]], dtype=np.float64)
+    dx, dy = float(goal[0] - position[0]), float(goal[1] - position[1])
+    distance = math.hypot(dx, dy)
+    bearing = abs(wrap_angle(math.atan2(dy, dx) - yaw_of(obs[OBS_LAYOUT["orientation"]]))) if distance > 0 else 0.0
+    return {
+        "speed": math.hypot(velocity[0], velocity[1]),
+        "goal_distance": distance,
+        "goal_bearing": bearing,
+        "collided": 1.0 if collided else 0.0,
+        "steps": float(steps),
+    }
+
+
+__all__ = ["QUANTITIES", "goal_in_frame", "quantities", "step_frame", "step_observation", "wrap_angle", "yaw_of"]

@@ -1,0 +1,159 @@
+"""Task files: TOML in, a validated ``Task`` out, or every mistake with its line and the expected value.
+
+The format::
+
+    name = "route"                        # optional, default: the file's stem
+    description = "one line"              # optional
+
+    [world]
+    name = "continuous-path"              # required: a registered world
+    goal_distance = 4.0                   # optional world overrides: goal_distance (m or [lo, hi]),
+                                          #   start, start_jitter ([x, y] m), yaw_jitter (rad),
+                                          #   goal_advance (m)
+    goal_radius = 0.5                     # optional env options: goal_radius, lidar_noise_std,
+                                          #   lidar_dropout
+
+    [guard]                               # optional, see composer.guard.GuardConfig
+    enabled = true
+    time_to_collision = 0.6
+
+    [switch]                              # optional, see composer.switch.SwitchConfig
+    max_delta = 0.2
+    max_wait = 25
+
+    [[step]]                              # one or more, run in order
+    name = "leg-1"                        # optional, default "step-N"
+    primitive = "forward-to-goal"         # required; "NAME@VERSION" or a separate version = "..."
+    goal = { ahead = 3.0 }                # required: "world", { ahead = M } or { point = [X, Y] }
+    until = { reached = 0.5, timeout = 200, collision = true }   # timeout required
+    on_failure = "stop"                   # optional: "stop" (default) or "continue"
+    start_when = [ { quantity = "speed", op = "<=", value = 0.3 } ]   # optional extra start conditions
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from composer.guard import GuardConfig
+from composer.switch import SwitchConfig
+from composer.task import Task, task_path
+from composer.task_steps import StepParser
+from composer.toml_check import is_number, is_pair
+from envs import WORLDS
+
+_TOP = ("name", "description", "world", "guard", "switch", "step")
+_OVERRIDES = {"goal_distance": "range", "start": "pair", "start_jitter": "pair", "yaw_jitter": "number",
+              "goal_advance": "number"}
+_ENV_OPTIONS = ("goal_radius", "lidar_noise_std", "lidar_dropout")
+
+
+class TaskError(ValueError):
+    """A task file that cannot run; the message names each bad line and what was expected."""
+
+
+class _Parser(StepParser):
+    """The whole file: top-level keys, ``[world]``, ``[guard]``, ``[switch]`` and the steps."""
+
+    def parse(self, data: dict, default_name: str) -> Task | None:
+        self.unknown_keys(data, _TOP, (), "task")
+        name = data.get("name", default_name)
+        if not isinstance(name, str) or not name:
+            self.error(("name",), f"name must be a non-empty string, got {name!r}")
+        description = data.get("description", "")
+        if not isinstance(description, str):
+            self.error(("description",), f"description must be a string, got {description!r}")
+        world, env_options = self.world(data)
+        guard = self.config(data, "guard", GuardConfig)
+        switch = self.config(data, "switch", SwitchConfig)
+        steps = self.steps(data)
+        if self.errors or world is None:
+            return None
+        return Task(str(name), world, steps, str(description), env_options, guard, switch, self.source)
+
+    def world(self, data: dict):
+        if "world" not in data:
+            self.error((), f"missing table [world]; expected [world] with name = one of: {', '.join(WORLDS)}")
+            return None, {}
+        table = self.table(data, "world", (), "world")
+        path = ("world",)
+        self.unknown_keys(table, ("name", *_OVERRIDES, *_ENV_OPTIONS), path, "[world]")
+        name = table.get("name")
+        if name is None:
+            self.error(path, f"[world]: missing field 'name'; expected one of: {', '.join(WORLDS)}")
+            return None, {}
+        if name not in WORLDS:
+            self.error(path + ("name",), f"[world]: unknown world {name!r}; expected one of: {', '.join(WORLDS)}")
+            return None, {}
+        overrides: dict[str, Any] = {}
+        for key, kind in _OVERRIDES.items():
+            if key not in table:
+                continue
+            value = table[key]
+            if kind == "range" and is_number(value):
+                overrides[key] = float(value)
+            elif kind in ("range", "pair") and is_pair(value):
+                overrides[key] = (float(value[0]), float(value[1]))
+            elif kind == "number" and is_number(value):
+                overrides[key] = float(value)
+            else:
+                expected = {"range": "a number or [low, high]", "pair": "[x, y]", "number": "a number"}[kind]
+                self.error(path + (key,), f"[world]: {key} must be {expected}, got {value!r}")
+        env_options = {}
+        for key in _ENV_OPTIONS:
+            if key in table:
+                value = self.number(table, key, path, f"[world]: {key}", 0.0, positive=key == "goal_radius")
+                if value is not None:
+                    env_options[key] = value
+        try:
+            return WORLDS[name].with_overrides(**overrides), env_options
+        except ValueError as error:
+            self.error(path, f"[world]: {error}")
+            return None, {}
+
+    def config(self, data: dict, key: str, cls):
+        table = self.table(data, key, (), f"[{key}]")
+        fields = cls.__dataclass_fields__
+        self.unknown_keys(table, tuple(fields), (key,), f"[{key}]")
+        values = {}
+        for name, value in table.items():
+            if name not in fields:
+                continue
+            wanted = fields[name].type
+            ok = isinstance(value, bool) if wanted == "bool" else (
+                isinstance(value, int) and not isinstance(value, bool) if wanted == "int" else is_number(value)
+            )
+            if not ok:
+                expected = {"bool": "true or false", "int": "an integer"}.get(wanted, "a number")
+                self.error((key, name), f"[{key}]: {name} must be {expected}, got {value!r}")
+            else:
+                values[name] = value
+        try:
+            return cls(**values)
+        except ValueError as error:
+            self.error((key,), f"[{key}]: {error}")
+            return cls()
+
+
+
+def parse_task(text: str, source: str = "<task>", default_name: str = "task") -> Task:
+    """Validate a task file's text; raises ``TaskError`` naming every bad line and the expected value."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise TaskError(f"{source}: not valid TOML: {error}") from None
+    parser = _Parser(text, source)
+    task = parser.parse(data, default_name)
+    if parser.errors:
+        raise TaskError("\n".join(parser.errors))
+    return task
+
+
+def load_task(name_or_path: str | Path) -> Task:
+    """Read and validate a task file (a path, or the name of a shipped task such as ``"route"``)."""
+    path = task_path(name_or_path)
+    return parse_task(path.read_text(encoding="utf-8"), str(path), path.stem)
+
+
+__all__ = ["TaskError", "load_task", "parse_task"]

@@ -1,0 +1,76 @@
+import argparse
+import json
+import re
+
+import pytest
+from _composer_support import Seek, make_skill, task_toml
+from rerun.chunk import RrdReader
+
+from composer import cli
+
+ROUTE = [
+    ("{ ahead = 2.0 }", "{ reached = 0.5, timeout = 150 }", 'name = "a"'),
+    ("{ point = [0.3, 4.0] }", "{ reached = 0.5, timeout = 150 }", 'name = "b"'),
+]
+
+
+def run(*argv):
+    parser = argparse.ArgumentParser(prog="primitives")
+    cli.add_parsers(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(list(argv))
+    return args.func(args)
+
+
+def test_compose_prints_step_and_task_outcomes_and_writes_the_recording(tmp_path, capsys):
+    task = tmp_path / "route.toml"
+    task.write_text(task_toml(steps=ROUTE))
+    rrd, out = tmp_path / "run.rrd", tmp_path / "out.json"
+    assert run("compose", str(task), "--scripted", "--seed", "1", "--rrd", str(rrd), "--json", str(out)) == 0
+    text = capsys.readouterr().out
+    assert "chaining: 2 of 4 start conditions hold, 2 checked at run time, 0 cannot hold" in text
+    assert "episode 0 (seed 1): success" in text and "task: 1/1 episodes succeeded, 0 collided" in text
+    assert text.count("forward-to-goal@scripted  reached") == 2
+    assert f"open it with: {cli.viewer_command(rrd)}" in text and "rerun " in cli.viewer_command(rrd)
+    assert RrdReader(rrd).recordings()
+    outcomes = json.loads(out.read_text())["episodes"][0]["steps"]
+    assert [s["outcome"] for s in outcomes] == ["reached", "reached"]
+
+
+def test_compose_refuses_a_task_that_cannot_chain_before_running(tmp_path):
+    task = tmp_path / "turn.toml"
+    task.write_text(task_toml(steps=[ROUTE[0], ("{ point = [3.0, 2.0] }", "{ reached = 0.5, timeout = 50 }", "")]))
+    with pytest.raises(ValueError, match="cannot chain: step 2 'step-2': goal_bearing <= 0.35"):
+        run("compose", str(task), "--scripted", "--rrd", str(tmp_path / "x.rrd"))
+    assert not (tmp_path / "x.rrd").exists()
+
+
+def test_compose_reports_a_version_that_cannot_load_with_its_line(tmp_path, monkeypatch):
+    monkeypatch.setenv("PRIMITIVES_STORE", str(tmp_path / "empty-store"))
+    task = tmp_path / "t.toml"
+    task.write_text(task_toml(steps=ROUTE[:1]))
+    with pytest.raises(ValueError, match=r"t.toml:\d+: step 1 'a': cannot load 'forward-to-goal'"):
+        run("compose", str(task))
+
+
+def test_evaluate_writes_json_markdown_and_recording(tmp_path, capsys):
+    assert run("evaluate", "forward-to-goal@scripted", "--worlds", "boundary-free", "--episodes", "1",
+               "--episode-steps", "30", "--out", str(tmp_path)) == 0
+    text = capsys.readouterr().out
+    assert "Average Reward" in text and re.search(r"^boundary-free +scripted", text, re.M)
+    assert {p.name for p in tmp_path.iterdir()} >= {"transfer.json", "transfer.md", "transfer.rrd"}
+
+
+def test_demo_falls_back_to_the_scripted_controller_and_prints_how_to_open_the_recording(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("PRIMITIVES_STORE", str(tmp_path / "empty-store"))
+    assert run("demo", "--episodes", "1", "--out", str(tmp_path / "demo")) == 0
+    text = capsys.readouterr().out
+    assert "using the scripted controller" in text
+    for world in ("dynamic-goal", "boundary-free", "continuous-path"):
+        assert re.search(rf"^{world} +scripted +forward-to-goal@scripted +400 +1 ", text, re.M), world
+    assert text.strip().splitlines()[-1] == f"open it with: {cli.viewer_command(tmp_path / 'demo' / 'transfer.rrd')}"
+
+
+def test_demo_prefers_the_latest_export(monkeypatch):
+    monkeypatch.setattr(cli, "load_skill", lambda name, version=None: make_skill(Seek(), version="7"))
+    skill, note = cli.demo_skill()
+    assert skill.ref == "forward-to-goal@7" and "latest exported primitive forward-to-goal@7" in note
