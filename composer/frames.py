@@ -52,17 +52,12 @@ def step_observation(obs: np.ndarray, frame: TaskFrame, goal: np.ndarray) -> np.
     """(414,) float32: an episode-frame observation re-expressed in the step's ``frame``.
 
     The goal-distance value becomes the planar distance from the car to ``goal`` (episode frame, (2,)).
-    The orientation quaternion is returned with w >= 0: q and -q are the same rotation, but a
-    reframe across the +-180 degree line flips the sign, and a learned actor only ever saw the
-    training heading's w > 0.
+    The orientation comes back with w >= 0 (``TaskFrame.quaternion_to_frame``), the sign a learned
+    actor saw in training, whichever side of the +-180 degree line the step's frame points.
     """
     position = np.asarray(obs[OBS_LAYOUT["position"]], dtype=np.float64)
     distance = math.hypot(goal[0] - position[0], goal[1] - position[1])
-    out = reframe_observation(obs, frame, goal_distance=distance)
-    orientation = OBS_LAYOUT["orientation"]
-    if out[orientation][3] < 0.0:
-        out[orientation] = -out[orientation]
-    return out
+    return reframe_observation(obs, frame, goal_distance=distance)
 
 
 def quantities(obs: np.ndarray, goal: np.ndarray, *, collided: bool, steps: int) -> dict[str, float]:

@@ -46,10 +46,9 @@ def test_the_reframed_quaternion_keeps_the_training_sign_across_the_180_degree_l
     h = 3.0  # the car points (almost) along world -x, and so does the step's goal direction
     obs[OBS_LAYOUT["orientation"]] = [0.0, 0.0, math.sin(h / 2), math.cos(h / 2)]
     goal = np.array([-4.0, -0.17])
-    raw = reframe_observation(obs, step_frame(obs, goal))[OBS_LAYOUT["orientation"]]
     fixed = step_observation(obs, step_frame(obs, goal), goal)[OBS_LAYOUT["orientation"]]
-    assert raw[3] < 0 < fixed[3]  # the plain reframe flips the sign here; the composer undoes it
-    np.testing.assert_allclose(fixed, -raw, atol=1e-7)
+    assert fixed[3] > 0.5  # a naive quaternion product gives w < 0 here
+    assert abs(yaw_of(fixed) - math.pi / 2) < 0.2  # nose 0.18 rad right of the goal
 
 
 def test_hand_off_quantities_do_not_depend_on_the_frame():
