@@ -7,9 +7,8 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pybullet
-from pybullet_utils import bullet_client
 
+from envs.bullet import connect
 from envs.frame import TaskFrame
 from envs.layout import ACTION_SIZE, OBS_LAYOUT, OBS_SIZE
 from envs.lidar import Lidar
@@ -146,7 +145,7 @@ class DiffDriveEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACTION_SIZE,), dtype=np.float32)
         self.observation_space = _observation_space()
 
-        self._p = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        self._p = connect()
         self._build_world()
         # bound once: BulletClient's attribute lookup costs more than these calls themselves
         p = self._p

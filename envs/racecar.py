@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import math
 
-import pybullet
-import pybullet_data
+from envs.bullet import pybullet
 
 URDF = "racecar/racecar_differential.urdf"
 
@@ -41,7 +40,6 @@ class Racecar:
 
     def __init__(self, client) -> None:
         self._p = client
-        client.setAdditionalSearchPath(pybullet_data.getDataPath())
         self.body = client.loadURDF(URDF, [0.0, 0.0, REST_HEIGHT], [0, 0, 0, 1])
         for joint in range(client.getNumJoints(self.body)):
             client.setJointMotorControl2(self.body, joint, client.VELOCITY_CONTROL, targetVelocity=0, force=0)
