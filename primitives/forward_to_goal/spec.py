@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
 from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env
+from primitives.forward_to_goal.presets import PRESETS
 from primitives.registry import register_primitive
 from primitives.spec import Condition, PrimitiveSpec
 
@@ -33,6 +34,7 @@ SPEC = register_primitive(
             Condition("speed", "<=", 0.6, "trained from rest; starts at moderate speed at most (m/s)"),
             Condition("goal_bearing", "<=", GOAL_CONE, "goal ahead within the training cone (rad)"),
         ),
+        presets=PRESETS,
         sensor={"beams": 100, "field_of_view_deg": 270.0, "min_range_m": 0.25, "max_range_m": 8.0},
     )
 )

@@ -43,16 +43,41 @@ class Critic(nn.Module):
     Each is ``obs_dim + action_dim -> 400 (ReLU) -> 300 (ReLU) -> 1``. The thesis calls the 300 layer
     "linear"; a linear hidden layer before a linear output would collapse into one, so it gets the
     usual ReLU. TD3 uses two (clipped double-Q), DDPG one.
+
+    For speed the critics are evaluated together (rsl-rl's MLP evaluates one network at a time, so it
+    is not used here): every layer is one ``(n_critics, fan_in, fan_out)`` weight applied with one
+    batched matrix product, and the first layer's weight is kept as an observation part
+    ``obs_weight`` and an action part ``action_weight``, so the actor's gradient through a critic
+    needs only the small action part. Initialisation is ``nn.Linear``'s: weights and biases uniform
+    in ``±1/sqrt(fan_in)`` (``fan_in`` = obs_dim + action_dim for the first layer).
     """
 
     def __init__(self, obs_dim: int, action_dim: int, hidden_dims: tuple[int, int] = (400, 300), n_critics: int = 2):
         super().__init__()
-        self.n_critics = n_critics
-        self.q_networks = nn.ModuleList(
-            MLP(obs_dim + action_dim, 1, list(hidden_dims), activation="relu") for _ in range(n_critics)
-        )
+        self.obs_dim, self.action_dim = obs_dim, action_dim
+        self.hidden_dims, self.n_critics = tuple(hidden_dims), n_critics
+        first, second = hidden_dims
+
+        def uniform(fan_in: int, *shape: int) -> nn.Parameter:
+            return nn.Parameter(torch.empty(n_critics, *shape).uniform_(-(fan_in**-0.5), fan_in**-0.5))
+
+        self.obs_weight = uniform(obs_dim + action_dim, obs_dim, first)
+        self.action_weight = uniform(obs_dim + action_dim, action_dim, first)
+        self.bias1 = uniform(obs_dim + action_dim, 1, first)
+        self.weight2, self.bias2 = uniform(first, first, second), uniform(first, 1, second)
+        self.weight3, self.bias3 = uniform(second, second, 1), uniform(second, 1, 1)
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """Q-values ``(n_critics, batch, 1)``."""
-        x = torch.cat([obs, action], dim=-1)
-        return torch.stack([q(x) for q in self.q_networks])
+        """Q-values ``(n_critics, batch, 1)`` for ``obs (batch, obs_dim)`` and ``action (batch, action_dim)``."""
+        n = self.n_critics
+        h = torch.baddbmm(self.bias1, obs.expand(n, *obs.shape), self.obs_weight)
+        h = torch.relu(torch.baddbmm(h, action.expand(n, *action.shape), self.action_weight))
+        h = torch.relu(torch.baddbmm(self.bias2, h, self.weight2))
+        return torch.baddbmm(self.bias3, h, self.weight3)
+
+    def q1(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """The first critic's Q-values ``(batch, 1)`` only (the actor's objective)."""
+        h = torch.addmm(self.bias1[0], obs, self.obs_weight[0])
+        h = torch.relu(torch.addmm(h, action, self.action_weight[0]))
+        h = torch.relu(torch.addmm(self.bias2[0], h, self.weight2[0]))
+        return torch.addmm(self.bias3[0], h, self.weight3[0])

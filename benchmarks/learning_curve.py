@@ -1,0 +1,111 @@
+"""Learning curves: evaluation reward against environment steps, TD3 and DDPG, tuned and thesis presets.
+
+Each (algorithm, preset, seed) is one ordinary training run (``primitives.learners.train``) on the
+forward-to-goal training world with 400-step episodes; its ``metrics/evaluations.csv`` gives the
+curve. The script writes ``OUT/learning_curve.png`` (mean and min-max band over seeds), and
+``OUT/learning_curve.md`` (a table: best and final evaluation reward per run, and the first step at
+which the evaluation reward reached the thesis's best, 235 per episode, table 4), and prints the
+table. Runs already finished in OUT are reused, so an interrupted benchmark continues.
+
+    .venv/bin/python benchmarks/learning_curve.py [--steps 30000] [--seeds 0 1 2] [--algos td3 ddpg]
+        [--presets tuned thesis] [--eval-every 2500] [--eval-episodes 5] [--jobs 1] [--out runs/learning-curve]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from primitives.learners import resolve_config, train
+from primitives.runs.metrics import read_metrics
+
+THESIS_BEST = 235.0
+"""The thesis's best TD3 evaluation reward per 400-step episode (table 4: 235.27)."""
+
+
+def run_one(job: tuple[str, str, int, dict, str]) -> str:
+    algo, preset, seed, overrides, out = job
+    run_dir = Path(out) / f"{algo}-{preset}-s{seed}"
+    status = run_dir / "status.json"
+    if status.is_file() and json.loads(status.read_text()).get("state") == "finished":
+        return str(run_dir)
+    if run_dir.exists():
+        from primitives.learners import resume
+
+        resume(run_dir, progress=False)
+    else:
+        train(resolve_config("forward-to-goal", algo, preset, seed=seed, **overrides), run_dir, progress=False)
+    return str(run_dir)
+
+
+def first_reaching(steps: np.ndarray, rewards: np.ndarray, level: float) -> str:
+    reached = np.nonzero(rewards >= level)[0]
+    return f"{int(steps[reached[0]])}" if len(reached) else "not reached"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--steps", type=int, default=30_000)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--algos", nargs="+", default=["td3", "ddpg"])
+    parser.add_argument("--presets", nargs="+", default=["tuned", "thesis"])
+    parser.add_argument("--eval-every", type=int, default=2_500)
+    parser.add_argument("--eval-episodes", type=int, default=5)
+    parser.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE", help="override hyperparameters")
+    parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (each uses one core)")
+    parser.add_argument("--out", type=Path, default=Path("runs/learning-curve"))
+    args = parser.parse_args()
+    from primitives.learners.config import parse_value
+
+    overrides = {k: parse_value(k, v) for k, v in (pair.split("=", 1) for pair in args.set)}
+    overrides.update(total_steps=args.steps, eval_every=args.eval_every, eval_episodes=args.eval_episodes)
+    jobs = [(a, p, s, overrides, str(args.out)) for a in args.algos for p in args.presets for s in args.seeds]
+    args.out.mkdir(parents=True, exist_ok=True)
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        run_dirs = list(pool.map(run_one, jobs))
+
+    lines = [
+        f"Evaluation reward ({args.eval_episodes} deterministic episodes of 400 steps) over {args.steps} steps.",
+        "",
+        "| algo | preset | seed | best (step) | final | first step >= 235 |",
+        "|------|--------|------|-------------|-------|-------------------|",
+    ]
+    fig = Figure(figsize=(9, 5))
+    ax = fig.add_subplot()
+    for algo in args.algos:
+        for preset in args.presets:
+            curves = []
+            for (a, p, seed, _, _), run_dir in zip(jobs, run_dirs, strict=True):
+                if (a, p) != (algo, preset):
+                    continue
+                ev = read_metrics(Path(run_dir) / "metrics")["evaluations"]
+                steps, rewards = ev["step"], ev["mean_reward"]
+                curves.append(rewards)
+                best = int(np.argmax(rewards))
+                lines.append(
+                    f"| {algo} | {preset} | {seed} | {rewards[best]:.1f} ({int(steps[best])}) | {rewards[-1]:.1f} "
+                    f"| {first_reaching(steps, rewards, THESIS_BEST)} |"
+                )
+            stacked = np.stack(curves)
+            ax.plot(steps, stacked.mean(axis=0), label=f"{algo} {preset} (mean of {len(curves)})")
+            ax.fill_between(steps, stacked.min(axis=0), stacked.max(axis=0), alpha=0.2)
+    ax.axhline(THESIS_BEST, color="k", linestyle="--", linewidth=1, label="thesis best (235)")
+    ax.set_xlabel("environment step")
+    ax.set_ylabel("evaluation reward per episode")
+    ax.set_title("forward-to-goal: evaluation reward")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best")
+    fig.savefig(args.out / "learning_curve.png", dpi=100)
+    table = "\n".join(lines) + "\n"
+    (args.out / "learning_curve.md").write_text(table)
+    print(table)
+    print(f"wrote {args.out / 'learning_curve.png'} and {args.out / 'learning_curve.md'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,211 @@
+"""Every hyperparameter of a TD3 or DDPG run, as one frozen dataclass (the thesis's table 3 names in capitals)."""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import inspect
+import typing
+from dataclasses import dataclass
+from functools import cache
+from typing import Any
+
+MATMUL_DTYPES = ("float32", "bfloat16")
+"""Precisions the updates' matrix products may run in."""
+
+
+@dataclass(frozen=True)
+class LearnerConfig:
+    """The hyperparameters of one off-policy run; a preset is one of these (``PrimitiveSpec.presets``).
+
+    The defaults are the thesis's TD3 (table 3 and table 4); its EXPLORATION = 5,000,000 is the
+    upper bound on steps of the TD3 reference code, while table 4 trains TD3 for 200k steps.
+    """
+
+    seed: int = 0
+    """seed of every random stream: networks, exploration, replay sampling, the env (SEED)"""
+    total_steps: int = 200_000
+    """environment steps of the whole run (table 4: TD3 200k, DDPG 250k)"""
+    learning_starts: int = 10_000
+    """warm-up: steps of uniformly random actions before the first update (OBSERVATION)"""
+    buffer_size: int = 1_000_000
+    """replay capacity in transitions; the oldest are overwritten first"""
+    batch_size: int = 100
+    """transitions per update (BATCH_SIZE)"""
+    gamma: float = 0.99
+    """discount factor (GAMMA)"""
+    tau: float = 0.005
+    """soft target update rate: target <- (1 - tau) target + tau online (TAU)"""
+    actor_lr: float = 1e-6
+    """Adam learning rate of the actor (table 4)"""
+    critic_lr: float = 1e-6
+    """Adam learning rate of the critics (table 4)"""
+    exploration_noise: float = 0.1
+    """std of the Gaussian noise added to the actor's action while collecting (EXPLORE_NOISE)"""
+    noise_theta: float = 1.0
+    """exploration noise n <- (1 - theta) n + N(0, std): 1 is independent per step (TD3), less is correlated"""
+    policy_noise: float = 0.2
+    """std of the target policy smoothing noise; 0 turns smoothing off (NOISE)"""
+    noise_clip: float = 0.5
+    """the smoothing noise is clipped to [-noise_clip, noise_clip] (NOISE_CLIP)"""
+    policy_delay: int = 2
+    """critic updates per actor and target update (POLICY_FREQUENCY)"""
+    n_critics: int = 2
+    """Q-networks: 2 for TD3's clipped double-Q, 1 for DDPG"""
+    hidden_dims: tuple[int, int] = (400, 300)
+    """hidden layer widths of actor and critics (sections 4.6.3, 4.6.4)"""
+    normalize_obs: bool = False
+    """running mean/std observation normalisation, kept inside the actor (so exports take raw obs)"""
+    eval_every: int = 5_000
+    """environment steps between deterministic evaluations (EVAL_FREQUENCY)"""
+    eval_episodes: int = 10
+    """episodes per evaluation (section 5.1)"""
+    matmul_dtype: str = "float32"
+    """precision of the updates' matrix products: float32, or bfloat16 (autocast, float32 weights)"""
+    torch_threads: int = 1
+    """torch intra-op threads (results depend on it, so it is part of the config)"""
+    keep_checkpoints: int = 2
+    """how many of the newest checkpoints to keep on disk"""
+
+    def __post_init__(self) -> None:
+        for name in ("total_steps", "buffer_size", "batch_size", "policy_delay", "n_critics", "eval_every",
+                     "eval_episodes", "torch_threads", "keep_checkpoints"):
+            _check(name, getattr(self, name), getattr(self, name) >= 1, ">= 1")
+        _check("learning_starts", self.learning_starts, self.learning_starts >= 0, ">= 0")
+        _check("seed", self.seed, self.seed >= 0, ">= 0")
+        _check("gamma", self.gamma, 0.0 <= self.gamma <= 1.0, "in [0, 1]")
+        _check("tau", self.tau, 0.0 < self.tau <= 1.0, "in (0, 1]")
+        _check("noise_theta", self.noise_theta, 0.0 < self.noise_theta <= 1.0, "in (0, 1]")
+        for name in ("actor_lr", "critic_lr"):
+            _check(name, getattr(self, name), getattr(self, name) > 0.0, "> 0")
+        for name in ("exploration_noise", "policy_noise", "noise_clip"):
+            _check(name, getattr(self, name), getattr(self, name) >= 0.0, ">= 0")
+        ok = len(self.hidden_dims) == 2 and all(int(h) >= 1 for h in self.hidden_dims)
+        _check("hidden_dims", self.hidden_dims, ok, "two positive widths, e.g. 400,300")
+        object.__setattr__(self, "hidden_dims", tuple(int(h) for h in self.hidden_dims))
+        _check("matmul_dtype", self.matmul_dtype, self.matmul_dtype in MATMUL_DTYPES, f"one of {MATMUL_DTYPES}")
+
+    def replace(self, **overrides: Any) -> LearnerConfig:
+        """A copy with some fields changed; an unknown name is refused with the known ones."""
+        unknown = sorted(set(overrides) - set(field_docs()))
+        if unknown:
+            raise ValueError(f"unknown hyperparameter(s) {unknown}; known: {', '.join(field_docs())}")
+        return dataclasses.replace(self, **overrides)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields (``hidden_dims`` as a list)."""
+        data = dataclasses.asdict(self)
+        data["hidden_dims"] = list(self.hidden_dims)
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> LearnerConfig:
+        """Rebuild from ``to_dict`` output; unknown or missing names raise ValueError."""
+        known = set(field_docs())
+        unknown, missing = sorted(set(data) - known), sorted(known - set(data))
+        if unknown or missing:
+            raise ValueError(f"hyperparameters do not match this version: unknown {unknown}, missing {missing}")
+        return cls(**{**data, "hidden_dims": tuple(data["hidden_dims"])})
+
+
+def _check(name: str, value: Any, ok: bool, expected: str) -> None:
+    if not ok:
+        raise ValueError(f"{name} must be {expected}, got {value!r}")
+
+
+@cache
+def field_docs() -> dict[str, str]:
+    """Field name -> its docstring line, read from this module's source (the CLI's help texts)."""
+    tree = ast.parse(inspect.getsource(LearnerConfig))
+    body = tree.body[0].body
+    docs: dict[str, str] = {}
+    for node, after in zip(body, body[1:], strict=False):
+        if isinstance(node, ast.AnnAssign) and isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant):
+            docs[node.target.id] = str(after.value.value)
+    return docs
+
+
+def field_types() -> dict[str, type]:
+    """Field name -> its Python type (``tuple`` for ``hidden_dims``)."""
+    hints = typing.get_type_hints(LearnerConfig)
+    return {name: typing.get_origin(hints[name]) or hints[name] for name in field_docs()}
+
+
+def parse_value(name: str, text: str) -> Any:
+    """A command-line string as the type of field ``name`` (``400,300`` for tuples, true/false for bools)."""
+    kind = field_types()[name]
+    try:
+        if kind is bool:
+            lowered = text.strip().lower()
+            if lowered not in ("true", "false", "1", "0", "yes", "no"):
+                raise ValueError
+            return lowered in ("true", "1", "yes")
+        if kind is tuple:
+            return tuple(int(part) for part in text.split(","))
+        if kind is int:
+            return int(float(text)) if "e" in text.lower() else int(text)
+        return kind(text)
+    except ValueError:
+        raise ValueError(f"{name} expects a {kind.__name__}, got {text!r}") from None
+
+
+CONFIG_FORMAT = 1
+"""Version of ``config.json``'s layout."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """What one run trains and how: saved as ``RUN/config.json`` and checked again on resume.
+
+    Attributes:
+        primitive: registry name, e.g. ``"forward-to-goal"``.
+        algo: ``"td3"`` or ``"ddpg"``.
+        preset: the preset the hyperparameters started from (``"thesis"``, ``"tuned"``).
+        world: the world trained (and evaluated) in.
+        max_episode_steps: time limit of an episode (the spec's unless overridden).
+        hyperparameters: every learner hyperparameter, overrides applied.
+        env_kwargs: extra keyword arguments of the primitive's ``make_env`` (e.g. ``goal_distance``).
+    """
+
+    primitive: str
+    algo: str
+    preset: str
+    world: str
+    max_episode_steps: int
+    hyperparameters: LearnerConfig
+    env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``config.json`` content; ``seed`` and ``total_steps`` are repeated at the top for readers."""
+        hp = self.hyperparameters
+        return {
+            "format": CONFIG_FORMAT,
+            "primitive": self.primitive,
+            "algo": self.algo,
+            "preset": self.preset,
+            "seed": hp.seed,
+            "total_steps": hp.total_steps,
+            "world": self.world,
+            "max_episode_steps": self.max_episode_steps,
+            "env_kwargs": dict(self.env_kwargs),
+            "hyperparameters": hp.to_dict(),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RunConfig:
+        """Rebuild from ``to_dict`` output, refusing a missing key, another format or inconsistent copies."""
+        if data.get("format") != CONFIG_FORMAT:
+            raise ValueError(f"config has format {data.get('format')!r}, expected {CONFIG_FORMAT}")
+        keys = ("primitive", "algo", "preset", "seed", "total_steps", "world", "max_episode_steps", "hyperparameters")
+        missing = [key for key in keys if key not in data]
+        if missing:
+            raise ValueError(f"config lacks {missing}; a run's config.json holds {list(keys)}")
+        hp = LearnerConfig.from_dict(data["hyperparameters"])
+        for key in ("seed", "total_steps"):
+            if data[key] != getattr(hp, key):
+                raise ValueError(f"config says {key} {data[key]} but hyperparameters.{key} {getattr(hp, key)}")
+        return cls(
+            primitive=data["primitive"], algo=data["algo"], preset=data["preset"], world=data["world"],
+            max_episode_steps=int(data["max_episode_steps"]), hyperparameters=hp,
+            env_kwargs=dict(data.get("env_kwargs", {})),
+        )

@@ -1,0 +1,72 @@
+"""Deterministic evaluation: the actor without noise for a fixed set of episodes (section 5.1: 10)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from primitives.learners.networks import Actor
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """The outcome of one evaluation (``best/evaluation.json`` holds the best one's ``to_dict``).
+
+    Attributes:
+        step: environment steps of training when it ran.
+        mean_reward, std_reward: over the episodes' total rewards.
+        episode_rewards: each episode's total reward.
+        episode_lengths: each episode's steps.
+        success_rate: share of episodes in which the goal was reached (``info["goal_reached"]``).
+        collision_rate: share of episodes with a collision (``info["collided"]``).
+        seeds: the reset seed of each episode (the same at every evaluation of a run).
+    """
+
+    step: int
+    mean_reward: float
+    std_reward: float
+    episode_rewards: list[float]
+    episode_lengths: list[int]
+    success_rate: float
+    collision_rate: float
+    seeds: list[int]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields."""
+        return asdict(self)
+
+
+def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int) -> Evaluation:
+    """Run ``actor`` deterministically for one episode per reset seed in ``seeds``."""
+    rewards, lengths, successes, collisions = [], [], [], []
+    for seed in seeds:
+        obs, _ = env.reset(seed=int(seed))
+        total, length, reached, collided = 0.0, 0, False, False
+        while True:
+            with torch.no_grad():
+                action = actor(torch.as_tensor(obs).unsqueeze(0))[0].numpy()
+            obs, reward, terminated, truncated, info = env.step(action)
+            total += float(reward)
+            length += 1
+            reached = reached or bool(info.get("goal_reached", False))
+            collided = collided or bool(info.get("collided", False))
+            if terminated or truncated:
+                break
+        rewards.append(total)
+        lengths.append(length)
+        successes.append(reached)
+        collisions.append(collided)
+    return Evaluation(
+        step=int(step),
+        mean_reward=float(np.mean(rewards)),
+        std_reward=float(np.std(rewards)),
+        episode_rewards=rewards,
+        episode_lengths=lengths,
+        success_rate=float(np.mean(successes)),
+        collision_rate=float(np.mean(collisions)),
+        seeds=[int(s) for s in seeds],
+    )

@@ -1,0 +1,320 @@
+"""The off-policy loop TD3 and DDPG share: collect, update, evaluate, checkpoint, resume.
+
+Each environment step ``t``:
+
+1. act: uniformly random during the first ``learning_starts`` steps, then the actor plus Gaussian
+   noise (``exploration_noise``; correlated over time when ``noise_theta`` < 1, reset at each
+   episode start), clipped to [-1, 1];
+2. update: once ``t >= learning_starts``, one update on a batch sampled from the transitions
+   stored before step ``t`` (the reference TD3 samples after storing ``t``; sampling first lets
+   the env step and the update be independent, and differs only in the newest transition);
+3. step the env and store the transition (termination and truncation apart).
+
+With ``normalize_obs``, the running observation statistics are updated with each finished
+episode's observations, all at once.
+
+Every ``eval_every`` steps the actor is evaluated on its own env (fixed episode seeds, apart from
+training's) and the best actor so far is saved to ``best/``.
+
+Episode-boundary rule (what makes resume exact): a checkpoint is written at the first episode end
+after each evaluation, never mid-episode, so it holds no episode in progress: the next step of a
+straight run and of a resumed one both start a new episode, from the env's restored
+``np_random``. A resumed run rebuilds the envs, restores every random stream, the networks, the
+optimisers and the replay buffer, drops metric rows past the checkpoint, and repeats the steps
+after it exactly. The final checkpoint of a finished run may be mid-episode; it is not resumable.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import sys
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from primitives.atomic import atomic_write_json
+from primitives.learners.buffer import ReplayBuffer
+from primitives.learners.checkpoint import (
+    capture_rng,
+    load_latest_checkpoint,
+    load_replay,
+    restore_rng,
+    save_checkpoint,
+)
+from primitives.learners.config import RunConfig
+from primitives.learners.env_worker import LocalEnv, SubprocessEnv, make_run_env
+from primitives.learners.evaluation import Evaluation, evaluate
+from primitives.learners.process import sigterm_as_interrupt, torch_threads
+from primitives.learners.resolve import build_algorithm
+from primitives.registry import get_spec
+from primitives.runs.layout import RunLayout, save_actor
+from primitives.runs.metrics import MetricsLog
+from primitives.runs.status import read_status, write_status
+
+AVERAGE_WINDOW = 100
+"""Episodes in the ``average_reward`` of ``episodes.csv``."""
+
+
+@dataclass
+class _Episode:
+    reward: float = 0.0
+    length: int = 0
+    goal_reached: bool = False
+    collided: bool = False
+
+
+class OffPolicyTrainer:
+    """One run of the shared loop; build it with ``create`` (a new run) or ``resume`` (an old one).
+
+    With ``async_env`` the training env steps in a child process while the update runs (same
+    results, faster on two or more cores). Building one seeds python's, numpy's and torch's global
+    generators with the run's seed (and a resume puts back their checkpointed states).
+    """
+
+    def __init__(self, config: RunConfig, run_dir: str | Path, *, async_env: bool = False) -> None:
+        self.config, self.layout, self.hp = config, RunLayout(Path(run_dir)), config.hyperparameters
+        hp, spec = self.hp, get_spec(config.primitive)
+        if spec.action_low != (-1.0,) * len(spec.action_low) or spec.action_high != (1.0,) * len(spec.action_high):
+            raise ValueError(f"{spec.name}'s actions span {spec.action_low}..{spec.action_high}; learners need [-1, 1]")
+        random.seed(hp.seed)
+        np.random.seed(hp.seed)
+        torch.manual_seed(hp.seed)
+        self.env = SubprocessEnv(config) if async_env else LocalEnv(config)
+        self.eval_env = make_run_env(config)
+        self.action_dim = len(spec.action_low)
+        self.algorithm = build_algorithm(config.algo, spec.obs_size, self.action_dim, hp)
+        self.rng = np.random.default_rng(np.random.SeedSequence(hp.seed, spawn_key=(1,)))
+        self.buffer = ReplayBuffer(
+            hp.buffer_size, spec.obs_size, self.action_dim, np.random.SeedSequence(hp.seed, spawn_key=(2,))
+        )
+        self.eval_seeds = np.random.SeedSequence(hp.seed, spawn_key=(3,)).generate_state(hp.eval_episodes).tolist()
+        self.metrics = MetricsLog(self.layout.metrics)
+        self.step = self.episode = self.checkpoint_step = 0
+        self.recent: deque[float] = deque(maxlen=AVERAGE_WINDOW)
+        self.best: dict[str, Any] | None = None
+        self.last_evaluation: dict[str, Any] | None = None
+        self.chunks: list[str] = []
+        self.seeded = False
+        self.checkpoint_due = False
+        self._obs: np.ndarray | None = None
+        self._episode = _Episode()
+        self._episode_obs: list[np.ndarray] = []
+        self._noise = np.zeros(self.action_dim)
+
+    # -- building ------------------------------------------------------------------------------
+    @classmethod
+    def create(cls, config: RunConfig, run_dir: str | Path, *, async_env: bool = False) -> OffPolicyTrainer:
+        """A new run in ``run_dir``, which must not hold one already; writes ``config.json``."""
+        layout = RunLayout(Path(run_dir))
+        if layout.config.exists() or layout.status.exists():
+            raise FileExistsError(
+                f"{layout.root} already holds a run; resume it with `primitives train --resume {layout.root}` "
+                "or choose another --out"
+            )
+        trainer = cls(config, layout.root, async_env=async_env)
+        atomic_write_json(layout.config, config.to_dict())
+        return trainer
+
+    @classmethod
+    def resume(cls, run_dir: str | Path, *, async_env: bool = False) -> OffPolicyTrainer:
+        """The run in ``run_dir``, restored from its newest checkpoint (or restarted if it has none)."""
+        layout = RunLayout(Path(run_dir))
+        if not layout.config.is_file():
+            raise FileNotFoundError(f"{layout.config} is missing; {layout.root} is not a run directory")
+        try:
+            config = RunConfig.from_dict(json.loads(layout.config.read_text(encoding="utf-8")))
+        except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
+            raise ValueError(f"{layout.config} is not a valid run config: {error}") from error
+        status = read_status(layout)
+        if status.get("state") == "finished":
+            raise ValueError(f"run {layout.root} already finished at step {status.get('step')}; nothing to resume")
+        blob = load_latest_checkpoint(layout, config.to_dict())
+        trainer = cls(config, layout.root, async_env=async_env)
+        try:
+            if blob is not None:
+                trainer._restore(blob)
+            trainer.metrics.truncate(trainer.step)
+        except BaseException:
+            trainer.close()
+            raise
+        return trainer
+
+    def _restore(self, blob: dict[str, Any]) -> None:
+        if blob["in_episode"]:
+            raise ValueError(f"checkpoint at step {blob['step']} was taken mid-episode (a finished run's last)")
+        self.algorithm.load_state_dict(blob["algorithm"])
+        self.chunks = load_replay(self.layout, blob, self.buffer)
+        restore_rng(blob["rng"], self._streams())
+        self.env.set_rng_state(blob["rng"]["env"])
+        self.step = self.checkpoint_step = int(blob["step"])
+        loop = blob["loop"]
+        self.episode, self.seeded = int(loop["episode"]), bool(loop["seeded"])
+        self.recent.extend(loop["recent"])
+        self.best, self.last_evaluation = loop["best"], loop["last_evaluation"]
+
+    def _streams(self) -> dict[str, np.random.Generator]:
+        return {"loop": self.rng}
+
+    # -- the loop ------------------------------------------------------------------------------
+    def run(self, *, progress: bool = True, callback: Callable[[OffPolicyTrainer], None] | None = None) -> dict:
+        """Train to ``total_steps``; returns the best evaluation. Ctrl-C or SIGTERM: status ``interrupted``.
+
+        ``callback(trainer)`` runs after every step (tests use it to interrupt a run).
+        """
+        hp = self.hp
+        with torch_threads(hp.torch_threads), sigterm_as_interrupt():
+            write_status(self.layout, "running", self.checkpoint_step)
+            bar = tqdm(total=hp.total_steps, initial=self.step, unit="step", disable=not progress, dynamic_ncols=True)
+            try:
+                while self.step < hp.total_steps:
+                    self._train_step()
+                    if self.step % hp.eval_every == 0:
+                        self._evaluate()
+                    if self._obs is None and self.checkpoint_due:
+                        self._checkpoint()
+                    if progress:
+                        self._show(bar)
+                    if callback is not None:
+                        callback(self)
+                if self.last_evaluation is None or self.last_evaluation["step"] != self.step:
+                    self._evaluate()
+                if self.checkpoint_step != self.step:
+                    self._checkpoint()
+            except KeyboardInterrupt:
+                write_status(self.layout, "interrupted", self.checkpoint_step, interrupted_at=self.step)
+                try:
+                    self._report()
+                except Exception as error:  # the interrupt matters more than the plots
+                    print(f"could not write plots and recording: {error!r}", file=sys.stderr)
+                raise
+            except Exception as error:
+                write_status(self.layout, "failed", self.checkpoint_step, failed_at=self.step, error=repr(error))
+                raise
+            finally:
+                bar.close()
+                self.close()
+            write_status(self.layout, "finished", self.step, best=self.best)
+            self._report()
+        return dict(self.best or {})
+
+    def close(self) -> None:
+        """Release both envs (the run cannot continue after this)."""
+        self.env.close()
+        self.eval_env.close()
+
+    def _train_step(self) -> None:
+        hp = self.hp
+        if self._obs is None:
+            self._obs = self.env.reset(seed=None if self.seeded else hp.seed)
+            self.seeded, self._episode, self._episode_obs = True, _Episode(), []
+            self._noise = np.zeros(self.action_dim)
+        obs = self._obs
+        self._episode_obs.append(obs)
+        action = self._act(obs)
+        self.env.step_async(action)
+        losses = self.algorithm.update(self.buffer.sample(hp.batch_size)) if self.step >= hp.learning_starts else None
+        next_obs, reward, terminated, truncated, info = self.env.step_wait()
+        self.buffer.add(obs, action, reward, next_obs, terminated, truncated)
+        self.step += 1
+        critic_loss = None if losses is None else losses.critic_loss.item()
+        actor_loss = None if losses is None or losses.actor_loss is None else losses.actor_loss.item()
+        self.metrics.log("steps", self.step, self.episode, reward, critic_loss, actor_loss)
+        ep = self._episode
+        ep.reward, ep.length = ep.reward + reward, ep.length + 1
+        ep.goal_reached, ep.collided = ep.goal_reached or info["goal_reached"], ep.collided or info["collided"]
+        self._obs = next_obs
+        if terminated or truncated:
+            self.recent.append(ep.reward)
+            average = float(np.mean(self.recent))
+            row = (ep.length, ep.reward, average, terminated, truncated, ep.goal_reached, ep.collided)
+            self.metrics.log("episodes", self.episode, self.step, *row)
+            self.algorithm.actor.update_normalizer(torch.from_numpy(np.stack(self._episode_obs)))
+            self.episode += 1
+            self._obs = None
+
+    def _act(self, obs: np.ndarray) -> np.ndarray:
+        if self.step < self.hp.learning_starts:
+            return self.rng.uniform(-1.0, 1.0, self.action_dim).astype(np.float32)
+        with torch.no_grad():
+            action = self.algorithm.actor(torch.from_numpy(obs).unsqueeze(0))[0].numpy()
+        theta = self.hp.noise_theta
+        self._noise = (1.0 - theta) * self._noise + self.rng.normal(0.0, self.hp.exploration_noise, self.action_dim)
+        return np.clip(action + self._noise, -1.0, 1.0).astype(np.float32)
+
+    def _evaluate(self) -> Evaluation:
+        result = evaluate(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step)
+        is_best = self.best is None or result.mean_reward > self.best["mean_reward"]
+        rewards = result.episode_rewards
+        self.metrics.log(
+            "evaluations", self.step, result.mean_reward, result.std_reward, min(rewards), max(rewards),
+            result.success_rate, result.collision_rate, float(np.mean(result.episode_lengths)), is_best,
+        )
+        self.last_evaluation = result.to_dict()
+        if is_best:
+            self.best = result.to_dict()
+            save_actor(self.algorithm.actor, self.layout.best_actor)
+            atomic_write_json(self.layout.best_evaluation, self.best)
+        self.checkpoint_due = True
+        return result
+
+    def _checkpoint(self) -> None:
+        self.metrics.flush()
+        payload = {
+            "config": self.config.to_dict(),
+            "step": self.step,
+            "in_episode": self._obs is not None,
+            "algorithm": self.algorithm.state_dict(),
+            "rng": {**capture_rng(self._streams()), "env": self.env.rng_state()},
+            "loop": {
+                "episode": self.episode,
+                "seeded": self.seeded,
+                "recent": list(self.recent),
+                "best": self.best,
+                "last_evaluation": self.last_evaluation,
+            },
+        }
+        self.chunks = save_checkpoint(self.layout, payload, self.buffer, self.chunks, self.hp.keep_checkpoints)
+        self.checkpoint_step, self.checkpoint_due = self.step, False
+        write_status(self.layout, "running", self.checkpoint_step)
+
+    def _show(self, bar: tqdm) -> None:
+        if self.step % 50 and self.step != self.hp.total_steps:
+            return
+        bar.update(self.step - bar.n)
+        postfix = {"episode_reward": f"{self.recent[-1]:.1f}" if self.recent else "-"}
+        postfix["best_eval"] = f"{self.best['mean_reward']:.1f}" if self.best else "-"
+        bar.set_postfix(postfix, refresh=False)
+
+    def _report(self) -> None:
+        from primitives.runs.plots import write_plots
+        from primitives.runs.recording import write_recording
+
+        write_plots(self.layout)
+        write_recording(self.layout)
+
+
+def train(
+    config: RunConfig,
+    run_dir: str | Path,
+    *,
+    progress: bool = True,
+    callback: Callable | None = None,
+    async_env: bool = False,
+) -> dict:
+    """Train a new run of ``config`` into ``run_dir``; returns its best evaluation (``best/evaluation.json``)."""
+    trainer = OffPolicyTrainer.create(config, run_dir, async_env=async_env)
+    return trainer.run(progress=progress, callback=callback)
+
+
+def resume(
+    run_dir: str | Path, *, progress: bool = True, callback: Callable | None = None, async_env: bool = False
+) -> dict:
+    """Continue the run in ``run_dir`` from its newest checkpoint to its ``total_steps``."""
+    return OffPolicyTrainer.resume(run_dir, async_env=async_env).run(progress=progress, callback=callback)

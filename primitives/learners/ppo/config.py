@@ -1,0 +1,243 @@
+"""Every hyperparameter of a PPO run, as one frozen dataclass, and how it becomes rsl-rl-lib's runner config."""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import inspect
+import math
+import os
+import typing
+from dataclasses import dataclass
+from functools import cache
+from typing import Any
+
+VECTORIZATIONS = ("auto", "sync", "async")
+"""How the worlds are stepped: chosen by the machine, in this process, or one subprocess per world."""
+SCHEDULES = ("adaptive", "fixed")
+"""Learning-rate schedules of rsl-rl-lib's PPO."""
+ACTIVATIONS = ("elu", "relu", "tanh", "selu", "gelu", "swish")
+"""Critic activations (a subset of rsl-rl-lib's)."""
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """The hyperparameters of one PPO run; a preset is one of these (``PrimitiveSpec.presets[...]["ppo"]``).
+
+    Steps are environment steps summed over all worlds, as for TD3 and DDPG, so the three learners
+    are compared at the same ``total_steps``. One PPO iteration collects ``num_envs x
+    num_steps_per_env`` steps, then runs ``num_learning_epochs x num_mini_batches`` updates.
+    """
+
+    seed: int = 0
+    """seed of every random stream: networks, action sampling, minibatches, the worlds (world i gets seed + i)"""
+    total_steps: int = 200_000
+    """environment steps of the whole run, rounded up to whole iterations (as TD3's table-4 budget)"""
+    num_envs: int = 4
+    """copies of the world stepped together (4: the fastest collection on 2 cores, benchmarks/ppo_collection.py)"""
+    vectorization: str = "auto"
+    """sync (one process), async (a subprocess per world) or auto (async when cores outnumber worlds); same numbers"""
+    num_steps_per_env: int = 256
+    """steps collected per world per iteration (the rollout length)"""
+    num_learning_epochs: int = 5
+    """passes over each rollout"""
+    num_mini_batches: int = 4
+    """minibatches per pass"""
+    clip_param: float = 0.2
+    """PPO ratio clip epsilon (also clips the value loss)"""
+    gamma: float = 0.99
+    """discount factor"""
+    lam: float = 0.95
+    """GAE lambda"""
+    value_loss_coef: float = 1.0
+    """weight of the value loss"""
+    entropy_coef: float = 0.005
+    """weight of the entropy bonus"""
+    learning_rate: float = 3e-4
+    """Adam learning rate (the start value when the schedule is adaptive)"""
+    max_grad_norm: float = 1.0
+    """gradient norm clip of actor and critic"""
+    schedule: str = "fixed"
+    """fixed, or adaptive (the learning rate follows desired_kl; with minibatches this small it sinks to 1e-5)"""
+    desired_kl: float = 0.01
+    """target KL divergence per update of the adaptive schedule"""
+    use_clipped_value_loss: bool = True
+    """clip the value update like the policy update"""
+    init_noise_std: float = 0.5
+    """initial std of the Gaussian around the actor's mean (learned; actions are clipped to [-1, 1] by the env)"""
+    hidden_dims: tuple[int, int] = (400, 300)
+    """actor widths: obs -> first (ReLU) -> second (tanh) -> action mean (tanh), the project's Actor"""
+    critic_hidden_dims: tuple[int, ...] = (400, 300)
+    """critic widths"""
+    critic_activation: str = "elu"
+    """critic activation"""
+    normalize_obs: bool = True
+    """running mean/std observation normalisation of actor and critic (folded into the exported actor)"""
+    eval_every: int = 10_000
+    """environment steps between deterministic evaluations, rounded to whole iterations"""
+    eval_episodes: int = 10
+    """episodes per evaluation (section 5.1)"""
+    torch_threads: int = 1
+    """torch intra-op threads (results depend on it, so it is part of the config)"""
+    keep_checkpoints: int = 2
+    """how many of the newest checkpoints to keep on disk"""
+
+    def __post_init__(self) -> None:
+        for name in ("total_steps", "num_envs", "num_steps_per_env", "num_learning_epochs", "num_mini_batches",
+                     "eval_every", "eval_episodes", "torch_threads", "keep_checkpoints"):
+            _check(name, getattr(self, name), getattr(self, name) >= 1, ">= 1")
+        _check("seed", self.seed, self.seed >= 0, ">= 0")
+        for name in ("gamma", "lam"):
+            _check(name, getattr(self, name), 0.0 <= getattr(self, name) <= 1.0, "in [0, 1]")
+        for name in ("clip_param", "learning_rate", "max_grad_norm", "desired_kl", "init_noise_std"):
+            _check(name, getattr(self, name), getattr(self, name) > 0.0, "> 0")
+        for name in ("value_loss_coef", "entropy_coef"):
+            _check(name, getattr(self, name), getattr(self, name) >= 0.0, ">= 0")
+        _check("vectorization", self.vectorization, self.vectorization in VECTORIZATIONS, f"one of {VECTORIZATIONS}")
+        _check("schedule", self.schedule, self.schedule in SCHEDULES, f"one of {SCHEDULES}")
+        _check("critic_activation", self.critic_activation, self.critic_activation in ACTIVATIONS,
+               f"one of {ACTIVATIONS}")
+        ok = len(self.hidden_dims) == 2 and all(int(h) >= 1 for h in self.hidden_dims)
+        _check("hidden_dims", self.hidden_dims, ok, "two positive widths (the Actor's), e.g. 400,300")
+        ok = len(self.critic_hidden_dims) >= 1 and all(int(h) >= 1 for h in self.critic_hidden_dims)
+        _check("critic_hidden_dims", self.critic_hidden_dims, ok, "one or more positive widths, e.g. 400,300")
+        batch = self.num_envs * self.num_steps_per_env
+        _check("num_mini_batches", self.num_mini_batches, self.num_mini_batches <= batch,
+               f"<= num_envs x num_steps_per_env = {batch}")
+        object.__setattr__(self, "hidden_dims", tuple(int(h) for h in self.hidden_dims))
+        object.__setattr__(self, "critic_hidden_dims", tuple(int(h) for h in self.critic_hidden_dims))
+
+    # -- derived sizes ---------------------------------------------------------------------------
+    @property
+    def steps_per_iteration(self) -> int:
+        """Environment steps one iteration collects: ``num_envs x num_steps_per_env``."""
+        return self.num_envs * self.num_steps_per_env
+
+    @property
+    def iterations(self) -> int:
+        """Iterations of the whole run: ``ceil(total_steps / steps_per_iteration)``."""
+        return math.ceil(self.total_steps / self.steps_per_iteration)
+
+    @property
+    def iterations_per_eval(self) -> int:
+        """Iterations between evaluations (at least 1)."""
+        return max(1, round(self.eval_every / self.steps_per_iteration))
+
+    def use_subprocesses(self) -> bool:
+        """Whether the worlds run in subprocesses (``vectorization``; "auto": when cores outnumber worlds)."""
+        if self.vectorization == "auto":
+            return 1 < self.num_envs < (os.cpu_count() or 1)
+        return self.vectorization == "async"
+
+    # -- rsl-rl-lib ------------------------------------------------------------------------------
+    def runner_cfg(self, actor_class: type, distribution_class: type, algorithm_class: type,
+                   critic_class: type) -> dict[str, Any]:
+        """The ``train_cfg`` dict of rsl-rl-lib 5.x's ``OnPolicyRunner``, classes passed as objects.
+
+        One observation group, ``"policy"`` (the 414 values), feeds both actor and critic.
+        """
+        return {
+            "num_steps_per_env": self.num_steps_per_env,
+            "save_interval": 10**9,  # the trainer checkpoints after every evaluation instead
+            "check_for_nan": True,
+            "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
+            "algorithm": {
+                "class_name": algorithm_class,
+                "num_learning_epochs": self.num_learning_epochs,
+                "num_mini_batches": self.num_mini_batches,
+                "clip_param": self.clip_param,
+                "gamma": self.gamma,
+                "lam": self.lam,
+                "value_loss_coef": self.value_loss_coef,
+                "entropy_coef": self.entropy_coef,
+                "learning_rate": self.learning_rate,
+                "max_grad_norm": self.max_grad_norm,
+                "use_clipped_value_loss": self.use_clipped_value_loss,
+                "schedule": self.schedule,
+                "desired_kl": self.desired_kl,
+            },
+            "actor": {
+                "class_name": actor_class,
+                "hidden_dims": list(self.hidden_dims),
+                "obs_normalization": self.normalize_obs,
+                "distribution_cfg": {"class_name": distribution_class, "init_std": self.init_noise_std},
+            },
+            "critic": {
+                "class_name": critic_class,
+                "hidden_dims": list(self.critic_hidden_dims),
+                "activation": self.critic_activation,
+                "obs_normalization": self.normalize_obs,
+            },
+        }
+
+    # -- (de)serialisation -----------------------------------------------------------------------
+    def replace(self, **overrides: Any) -> PPOConfig:
+        """A copy with some fields changed; an unknown name is refused with the known ones."""
+        unknown = sorted(set(overrides) - set(field_docs()))
+        if unknown:
+            raise ValueError(f"unknown PPO hyperparameter(s) {unknown}; known: {', '.join(field_docs())}")
+        return dataclasses.replace(self, **overrides)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields (tuples as lists)."""
+        data = dataclasses.asdict(self)
+        for name in ("hidden_dims", "critic_hidden_dims"):
+            data[name] = list(data[name])
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> PPOConfig:
+        """Rebuild from ``to_dict`` output; unknown or missing names raise ValueError."""
+        known = set(field_docs())
+        unknown, missing = sorted(set(data) - known), sorted(known - set(data))
+        if unknown or missing:
+            raise ValueError(f"PPO hyperparameters do not match this version: unknown {unknown}, missing {missing}")
+        return cls(**{**data, "hidden_dims": tuple(data["hidden_dims"]),
+                      "critic_hidden_dims": tuple(data["critic_hidden_dims"])})
+
+
+def _check(name: str, value: Any, ok: bool, expected: str) -> None:
+    if not ok:
+        raise ValueError(f"PPO {name} must be {expected}, got {value!r}")
+
+
+@cache
+def field_docs() -> dict[str, str]:
+    """Field name -> its docstring line, read from this module's source (the CLI's help texts)."""
+    tree = ast.parse(inspect.getsource(PPOConfig))
+    body = tree.body[0].body
+    docs: dict[str, str] = {}
+    for node, after in zip(body, body[1:], strict=False):
+        if isinstance(node, ast.AnnAssign) and isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant):
+            docs[node.target.id] = str(after.value.value)
+    return docs
+
+
+def parse_value(name: str, text: str) -> Any:
+    """A command-line string as the type of field ``name`` (``400,300`` for tuples, true/false for bools)."""
+    if name not in field_docs():
+        raise ValueError(f"unknown PPO hyperparameter {name!r}; known: {', '.join(field_docs())}")
+    hint = typing.get_type_hints(PPOConfig)[name]
+    kind = typing.get_origin(hint) or hint
+    try:
+        if kind is bool:
+            lowered = text.strip().lower()
+            if lowered not in ("true", "false", "1", "0", "yes", "no"):
+                raise ValueError
+            return lowered in ("true", "1", "yes")
+        if kind is tuple:
+            return tuple(int(part) for part in text.split(","))
+        if kind is int:
+            return int(float(text)) if "e" in text.lower() else int(text)
+        return kind(text)
+    except ValueError:
+        raise ValueError(f"PPO {name} expects a {kind.__name__}, got {text!r}") from None
+
+
+PPO_PRESETS: dict[str, PPOConfig] = {
+    "thesis": PPOConfig(),
+    "tuned": PPOConfig(),
+}
+"""PPO under the thesis's conditions: its 400/300 actor, its 200k-step budget, standard PPO values otherwise (the
+thesis has no PPO). "tuned" is the same until a long-run sweep earns it other values. A primitive whose
+``presets[name]`` has no "ppo" entry trains with these."""

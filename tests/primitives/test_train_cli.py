@@ -1,0 +1,73 @@
+"""``primitives train``: flags, defaults, resume from the command line, SIGTERM."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from primitives.cli import main
+from primitives.cli.train import default_run_dir
+
+SMALL = [
+    "--steps", "120", "--learning-starts", "40", "--eval-every", "60", "--eval-episodes", "1",
+    "--hidden-dims", "16,16", "--batch-size", "8", "--buffer-size", "500", "--max-episode-steps", "30",
+    "--no-progress", "--sync-env",
+]
+
+
+def test_train_writes_a_run_with_the_flags_as_its_config_and_registers_it(tmp_path, capsys):
+    out, store = tmp_path / "run", tmp_path / "store"
+    assert main(["train", "--algo", "ddpg", "--preset", "thesis", "--seed", "3", "--actor-lr", "5e-4",
+                 "--env", "goal_distance=2.5", "--out", str(out), "--register", "--store", str(store), *SMALL]) == 0
+    config = json.loads((out / "config.json").read_text())
+    assert (config["algo"], config["preset"], config["seed"], config["total_steps"]) == ("ddpg", "thesis", 3, 120)
+    assert config["hyperparameters"]["actor_lr"] == 5e-4
+    assert config["hyperparameters"]["critic_lr"] == 1e-2  # the thesis's DDPG value, not overridden
+    assert config["env_kwargs"] == {"goal_distance": 2.5} and config["max_episode_steps"] == 30
+    assert json.loads((out / "status.json").read_text())["state"] == "finished"
+    printed = capsys.readouterr().out
+    assert "best evaluation at step" in printed and "registered forward-to-goal@1" in printed
+    manifest = json.loads((store / "forward-to-goal" / "1" / "manifest.json").read_text())
+    assert (manifest["algorithm"], manifest["seed"]) == ("ddpg", 3)
+
+
+def test_default_run_directory_names_primitive_algo_preset_and_seed():
+    assert default_run_dir("forward-to-goal", "td3", "tuned", 0) == Path("runs/forward-to-goal-td3-tuned-s0")
+
+
+def test_user_errors_exit_2_with_one_line(tmp_path, capsys):
+    assert main(["train", "--preset", "fast", "--out", str(tmp_path / "x"), *SMALL]) == 2
+    assert "no preset 'fast'" in capsys.readouterr().err
+    assert main(["train", "--out", str(tmp_path / "y"), *SMALL, "--gamma", "2"]) == 2
+    assert "gamma must be in [0, 1], got 2.0" in capsys.readouterr().err
+    assert main(["train", "--resume", str(tmp_path / "nothing"), "--steps", "5"]) == 2
+    assert "drop --steps" in capsys.readouterr().err
+
+
+def test_sigterm_leaves_an_interrupted_run_that_resumes_to_the_end(tmp_path):
+    out = tmp_path / "run"
+    flags = list(SMALL)
+    flags[flags.index("--steps") + 1] = "500"
+    flags[flags.index("--eval-every") + 1] = "30"
+    env = {**os.environ, "RERUN_ANALYTICS": "0"}
+    entry = "import sys; from primitives.cli import main; sys.exit(main())"
+    command = [sys.executable, "-c", entry, "train", "--out", str(out), *flags]
+    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None:
+        status = json.loads((out / "status.json").read_text()) if (out / "status.json").is_file() else {}
+        if status.get("step", 0) >= 60:
+            break
+        time.sleep(0.1)
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    status = json.loads((out / "status.json").read_text())
+    assert status["state"] == "interrupted" and 60 <= status["step"] < 500
+    assert f"primitives train --resume {out}" in stderr
+
+    assert main(["train", "--resume", str(out), "--no-progress", "--sync-env"]) == 0
+    assert json.loads((out / "status.json").read_text())["state"] == "finished"
