@@ -7,7 +7,7 @@ curve. The script writes ``OUT/learning_curve.png`` (mean and min-max band over 
 which the evaluation reward reached the thesis's best, 235 per episode, table 4), and prints the
 table. Runs already finished in OUT are reused, so an interrupted benchmark continues.
 
-    .venv/bin/python benchmarks/learning_curve.py [--steps 30000] [--seeds 0 1 2] [--algos td3 ddpg]
+    .venv/bin/python benchmarks/learning_curve.py [--steps 30000] [--seeds 0 1 2] [--algos td3 ddpg ppo]
         [--presets tuned thesis] [--eval-every 2500] [--eval-episodes 5] [--jobs 1] [--out runs/learning-curve]
 """
 
@@ -34,7 +34,17 @@ def run_one(job: tuple[str, str, int, dict, str]) -> str:
     status = run_dir / "status.json"
     if status.is_file() and json.loads(status.read_text()).get("state") == "finished":
         return str(run_dir)
-    if run_dir.exists():
+    if algo == "ppo":  # rsl-rl-lib's PPO writes the same run layout and metrics
+        from primitives.learners.ppo import PPOTrainer, resolve_ppo_config
+        from primitives.learners.ppo.config import field_docs
+
+        shared = {k: v for k, v in overrides.items() if k in field_docs()}  # e.g. no learning_starts
+        if run_dir.exists():
+            trainer = PPOTrainer.resume(run_dir)
+        else:
+            trainer = PPOTrainer.create(resolve_ppo_config("forward-to-goal", preset, seed=seed, **shared), run_dir)
+        trainer.run(progress=False)
+    elif run_dir.exists():
         from primitives.learners import resume
 
         resume(run_dir, progress=False)
@@ -52,7 +62,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=30_000)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--algos", nargs="+", default=["td3", "ddpg"])
+    parser.add_argument("--algos", nargs="+", default=["td3", "ddpg", "ppo"], choices=["td3", "ddpg", "ppo"])
     parser.add_argument("--presets", nargs="+", default=["tuned", "thesis"])
     parser.add_argument("--eval-every", type=int, default=2_500)
     parser.add_argument("--eval-episodes", type=int, default=5)
@@ -99,7 +109,7 @@ def main() -> None:
     ax.set_ylabel("evaluation reward per episode")
     ax.set_title("forward-to-goal: evaluation reward")
     ax.grid(alpha=0.3)
-    ax.legend(loc="best")
+    ax.legend(loc="lower right")
     fig.savefig(args.out / "learning_curve.png", dpi=100)
     table = "\n".join(lines) + "\n"
     (args.out / "learning_curve.md").write_text(table)
