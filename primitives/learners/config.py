@@ -114,9 +114,9 @@ def _check(name: str, value: Any, ok: bool, expected: str) -> None:
 
 
 @cache
-def field_docs() -> dict[str, str]:
-    """Field name -> its docstring line, read from this module's source (the CLI's help texts)."""
-    tree = ast.parse(inspect.getsource(LearnerConfig))
+def dataclass_field_docs(cls: type) -> dict[str, str]:
+    """Field name -> the docstring line under it in ``cls``'s source (the CLI's help texts)."""
+    tree = ast.parse(inspect.getsource(cls))
     body = tree.body[0].body
     docs: dict[str, str] = {}
     for node, after in zip(body, body[1:], strict=False):
@@ -125,15 +125,12 @@ def field_docs() -> dict[str, str]:
     return docs
 
 
-def field_types() -> dict[str, type]:
-    """Field name -> its Python type (``tuple`` for ``hidden_dims``)."""
-    hints = typing.get_type_hints(LearnerConfig)
-    return {name: typing.get_origin(hints[name]) or hints[name] for name in field_docs()}
-
-
-def parse_value(name: str, text: str) -> Any:
-    """A command-line string as the type of field ``name`` (``400,300`` for tuples, true/false for bools)."""
-    kind = field_types()[name]
+def parse_field_value(cls: type, name: str, text: str) -> Any:
+    """A command-line string as the type of ``cls``'s field ``name`` (``400,300`` for tuples, true/false)."""
+    hints = typing.get_type_hints(cls)
+    if name not in hints:
+        raise ValueError(f"unknown {cls.__name__} field {name!r}; known: {', '.join(dataclass_field_docs(cls))}")
+    kind = typing.get_origin(hints[name]) or hints[name]
     try:
         if kind is bool:
             lowered = text.strip().lower()
@@ -147,6 +144,22 @@ def parse_value(name: str, text: str) -> Any:
         return kind(text)
     except ValueError:
         raise ValueError(f"{name} expects a {kind.__name__}, got {text!r}") from None
+
+
+def field_docs() -> dict[str, str]:
+    """``LearnerConfig``'s field name -> its docstring line."""
+    return dataclass_field_docs(LearnerConfig)
+
+
+def field_types() -> dict[str, type]:
+    """Field name -> its Python type (``tuple`` for ``hidden_dims``)."""
+    hints = typing.get_type_hints(LearnerConfig)
+    return {name: typing.get_origin(hints[name]) or hints[name] for name in field_docs()}
+
+
+def parse_value(name: str, text: str) -> Any:
+    """A command-line string as the type of ``LearnerConfig`` field ``name``."""
+    return parse_field_value(LearnerConfig, name, text)
 
 
 CONFIG_FORMAT = 1

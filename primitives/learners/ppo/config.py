@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import ast
 import dataclasses
-import inspect
 import math
 import os
-import typing
 from dataclasses import dataclass
-from functools import cache
 from typing import Any
+
+from primitives.learners.config import dataclass_field_docs, parse_field_value
 
 VECTORIZATIONS = ("auto", "sync", "async")
 """How the worlds are stepped: chosen by the machine, in this process, or one subprocess per world."""
@@ -201,37 +199,16 @@ def _check(name: str, value: Any, ok: bool, expected: str) -> None:
         raise ValueError(f"PPO {name} must be {expected}, got {value!r}")
 
 
-@cache
 def field_docs() -> dict[str, str]:
-    """Field name -> its docstring line, read from this module's source (the CLI's help texts)."""
-    tree = ast.parse(inspect.getsource(PPOConfig))
-    body = tree.body[0].body
-    docs: dict[str, str] = {}
-    for node, after in zip(body, body[1:], strict=False):
-        if isinstance(node, ast.AnnAssign) and isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant):
-            docs[node.target.id] = str(after.value.value)
-    return docs
+    """``PPOConfig``'s field name -> its docstring line (the CLI's help texts)."""
+    return dataclass_field_docs(PPOConfig)
 
 
 def parse_value(name: str, text: str) -> Any:
-    """A command-line string as the type of field ``name`` (``400,300`` for tuples, true/false for bools)."""
+    """A command-line string as the type of ``PPOConfig`` field ``name``."""
     if name not in field_docs():
         raise ValueError(f"unknown PPO hyperparameter {name!r}; known: {', '.join(field_docs())}")
-    hint = typing.get_type_hints(PPOConfig)[name]
-    kind = typing.get_origin(hint) or hint
-    try:
-        if kind is bool:
-            lowered = text.strip().lower()
-            if lowered not in ("true", "false", "1", "0", "yes", "no"):
-                raise ValueError
-            return lowered in ("true", "1", "yes")
-        if kind is tuple:
-            return tuple(int(part) for part in text.split(","))
-        if kind is int:
-            return int(float(text)) if "e" in text.lower() else int(text)
-        return kind(text)
-    except ValueError:
-        raise ValueError(f"PPO {name} expects a {kind.__name__}, got {text!r}") from None
+    return parse_field_value(PPOConfig, name, text)
 
 
 PPO_PRESETS: dict[str, PPOConfig] = {
