@@ -205,6 +205,11 @@ class RunConfig:
         }
 
     @classmethod
+    def hyperparameter_type(cls) -> type:
+        """The dataclass of ``hyperparameters`` (``LearnerConfig``; PPO's run config says ``PPOConfig``)."""
+        return LearnerConfig
+
+    @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RunConfig:
         """Rebuild from ``to_dict`` output, refusing a missing key, another format or inconsistent copies."""
         if data.get("format") != CONFIG_FORMAT:
@@ -213,7 +218,7 @@ class RunConfig:
         missing = [key for key in keys if key not in data]
         if missing:
             raise ValueError(f"config lacks {missing}; a run's config.json holds {list(keys)}")
-        hp = LearnerConfig.from_dict(data["hyperparameters"])
+        hp = cls.hyperparameter_type().from_dict(data["hyperparameters"])
         for key in ("seed", "total_steps"):
             if data[key] != getattr(hp, key):
                 raise ValueError(f"config says {key} {data[key]} but hyperparameters.{key} {getattr(hp, key)}")

@@ -26,7 +26,6 @@ after it exactly. The final checkpoint of a finished run may be mid-episode; it 
 
 from __future__ import annotations
 
-import json
 import random
 import sys
 from collections import deque
@@ -56,7 +55,7 @@ from primitives.learners.resolve import build_algorithm
 from primitives.registry import get_spec
 from primitives.runs.layout import RunLayout, save_actor
 from primitives.runs.metrics import MetricsLog
-from primitives.runs.status import read_status, write_status
+from primitives.runs.status import read_resumable_config, write_status
 
 AVERAGE_WINDOW = 100
 """Episodes in the ``average_reward`` of ``episodes.csv``."""
@@ -126,15 +125,7 @@ class OffPolicyTrainer:
     def resume(cls, run_dir: str | Path, *, async_env: bool = False) -> OffPolicyTrainer:
         """The run in ``run_dir``, restored from its newest checkpoint (or restarted if it has none)."""
         layout = RunLayout(Path(run_dir))
-        if not layout.config.is_file():
-            raise FileNotFoundError(f"{layout.config} is missing; {layout.root} is not a run directory")
-        try:
-            config = RunConfig.from_dict(json.loads(layout.config.read_text(encoding="utf-8")))
-        except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
-            raise ValueError(f"{layout.config} is not a valid run config: {error}") from error
-        status = read_status(layout)
-        if status.get("state") == "finished":
-            raise ValueError(f"run {layout.root} already finished at step {status.get('step')}; nothing to resume")
+        config = read_resumable_config(layout, RunConfig)
         blob = load_latest_checkpoint(layout, config.to_dict())
         trainer = cls(config, layout.root, async_env=async_env)
         try:

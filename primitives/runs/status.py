@@ -27,3 +27,21 @@ def read_status(layout: RunLayout) -> dict[str, Any]:
         return json.loads(layout.status.read_text(encoding="utf-8"))
     except (OSError, json.JSONDecodeError) as error:
         raise ValueError(f"{layout.status} is not readable JSON: {error}") from error
+
+
+def read_resumable_config(layout: RunLayout, config_type: Any) -> Any:
+    """The run config of an unfinished run, via ``config_type.from_dict`` (``RunConfig`` or PPO's).
+
+    A missing config.json raises FileNotFoundError; an unreadable one, or a run that already
+    finished, raises ValueError saying so.
+    """
+    if not layout.config.is_file():
+        raise FileNotFoundError(f"{layout.config} is missing; {layout.root} is not a run directory")
+    try:
+        config = config_type.from_dict(json.loads(layout.config.read_text(encoding="utf-8")))
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
+        raise ValueError(f"{layout.config} is not a valid run config: {error}") from error
+    status = read_status(layout)
+    if status.get("state") == "finished":
+        raise ValueError(f"run {layout.root} already finished at step {status.get('step')}; nothing to resume")
+    return config

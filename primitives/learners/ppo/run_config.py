@@ -2,77 +2,38 @@
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from primitives.learners.config import RunConfig
 from primitives.learners.ppo.config import PPO_PRESETS, PPOConfig
 from primitives.registry import get_spec
 
 ALGO = "ppo"
-CONFIG_FORMAT = 1
-"""Version of ``config.json``'s layout (the off-policy learners' ``CONFIG_FORMAT``)."""
 
 
 @dataclass(frozen=True)
-class PPORunConfig:
-    """A PPO run: saved as ``RUN/config.json`` and checked again on resume.
+class PPORunConfig(RunConfig):
+    """A PPO run: ``RunConfig``'s ``config.json`` layout with ``algo`` "ppo" and ``PPOConfig`` hyperparameters."""
 
-    Attributes:
-        primitive: registry name, e.g. ``"forward-to-goal"``.
-        preset: the preset the hyperparameters started from (``"thesis"``, ``"tuned"``).
-        world: the world trained (and evaluated) in.
-        max_episode_steps: time limit of an episode (the spec's unless overridden).
-        hyperparameters: every PPO hyperparameter, overrides applied.
-        env_kwargs: extra keyword arguments of the primitive's ``make_env`` (e.g. ``goal_distance``).
-    """
-
-    primitive: str
-    preset: str
-    world: str
-    max_episode_steps: int
     hyperparameters: PPOConfig
-    env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
 
-    @property
-    def algo(self) -> str:
-        """Always ``"ppo"``."""
-        return ALGO
+    def __post_init__(self) -> None:
+        if self.algo != ALGO:
+            raise ValueError(f"config is of a {self.algo!r} run, not a PPO one")
 
-    def to_dict(self) -> dict[str, Any]:
-        """The ``config.json`` content; ``seed`` and ``total_steps`` are repeated at the top for readers."""
-        hp = self.hyperparameters
-        return {
-            "format": CONFIG_FORMAT,
-            "primitive": self.primitive,
-            "algo": ALGO,
-            "preset": self.preset,
-            "seed": hp.seed,
-            "total_steps": hp.total_steps,
-            "world": self.world,
-            "max_episode_steps": self.max_episode_steps,
-            "env_kwargs": dict(self.env_kwargs),
-            "hyperparameters": hp.to_dict(),
-        }
+    @classmethod
+    def hyperparameter_type(cls) -> type:
+        """``PPOConfig``."""
+        return PPOConfig
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> PPORunConfig:
-        """Rebuild from ``to_dict`` output, refusing another format or algorithm, a missing key or a mismatch."""
-        if data.get("format") != CONFIG_FORMAT:
-            raise ValueError(f"config has format {data.get('format')!r}, expected {CONFIG_FORMAT}")
+        """``RunConfig.from_dict``, refusing another algorithm's config first."""
         if data.get("algo") != ALGO:
             raise ValueError(f"config is of a {data.get('algo')!r} run, not a PPO one")
-        keys = ("primitive", "preset", "seed", "total_steps", "world", "max_episode_steps", "hyperparameters")
-        missing = [key for key in keys if key not in data]
-        if missing:
-            raise ValueError(f"config lacks {missing}; a PPO run's config.json holds {list(keys)}")
-        hp = PPOConfig.from_dict(data["hyperparameters"])
-        for key in ("seed", "total_steps"):
-            if data[key] != getattr(hp, key):
-                raise ValueError(f"config says {key} {data[key]} but hyperparameters.{key} {getattr(hp, key)}")
-        return cls(data["primitive"], data["preset"], data["world"], int(data["max_episode_steps"]), hp,
-                   dict(data.get("env_kwargs", {})))
+        return super().from_dict(data)
 
 
 def preset_ppo_config(primitive: str, preset: str) -> PPOConfig:
@@ -115,4 +76,4 @@ def resolve_ppo_config(
     steps = spec.max_episode_steps if max_episode_steps is None else int(max_episode_steps)
     if steps < 1:
         raise ValueError(f"max_episode_steps must be >= 1, got {steps}")
-    return PPORunConfig(primitive, preset, world, steps, hyperparameters, dict(env_kwargs or {}))
+    return PPORunConfig(primitive, ALGO, preset, world, steps, hyperparameters, dict(env_kwargs or {}))

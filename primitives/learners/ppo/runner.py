@@ -45,7 +45,7 @@ from primitives.learners.ppo.run_config import PPORunConfig
 from primitives.learners.ppo.vec_env import FinishedEpisode, WorldFactory, make_world_vec_env
 from primitives.runs.layout import RunLayout, save_actor
 from primitives.runs.metrics import MetricsLog, read_metrics
-from primitives.runs.status import read_status, write_status
+from primitives.runs.status import read_resumable_config, write_status
 
 AVERAGE_WINDOW = 100
 """Episodes in the ``average_reward`` of ``episodes.csv`` (as TD3's)."""
@@ -142,15 +142,7 @@ class PPOTrainer:
     def resume(cls, run_dir: str | Path) -> PPOTrainer:
         """The run in ``run_dir``, restored from its newest checkpoint (or restarted if it has none)."""
         layout = RunLayout(Path(run_dir))
-        if not layout.config.is_file():
-            raise FileNotFoundError(f"{layout.config} is missing; {layout.root} is not a run directory")
-        try:
-            config = PPORunConfig.from_dict(json.loads(layout.config.read_text(encoding="utf-8")))
-        except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
-            raise ValueError(f"{layout.config} is not a valid PPO run config: {error}") from error
-        status = read_status(layout)
-        if status.get("state") == "finished":
-            raise ValueError(f"run {layout.root} already finished at step {status.get('step')}; nothing to resume")
+        config = read_resumable_config(layout, PPORunConfig)
         found = sorted((int(m.group(1)), p) for p in layout.checkpoints.glob("model_*.pt")
                        if (m := CHECKPOINT.fullmatch(p.name)))
         return cls(config, layout.root, resuming=True, checkpoint=found[-1][1] if found else None)
