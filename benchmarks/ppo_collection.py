@@ -38,7 +38,7 @@ class _CollectTimes(LogWriter):
         self.sink = sink
 
     def add_scalar(self, tag, scalar_value, global_step):
-        if tag == "Perf/collection_time":
+        if tag == "Performance/collection_time":
             self.sink.append(float(scalar_value))
 
 

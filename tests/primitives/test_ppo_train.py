@@ -72,7 +72,7 @@ def test_a_run_writes_the_shared_layout(tiny_run):
     iterations = _read_jsonl(tiny_run.metrics / "iterations.jsonl")
     assert [r["iteration"] for r in iterations] == [0, 1, 2, 3] and [r["step"] for r in iterations] == [64, 128,
                                                                                                           192, 256]
-    assert all("Loss/entropy" in r and "Policy/mean_std" in r for r in iterations)
+    assert all("Loss/entropy" in r and "Model/mean_policy_std" in r for r in iterations)
     assert "Learning iteration 3/4" in (tiny_run.metrics / "rsl_rl.log").read_text()
 
     actor = load_actor(tiny_run.best_actor)

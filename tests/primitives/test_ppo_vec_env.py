@@ -172,8 +172,8 @@ def test_rsl_rl_runner_drives_the_adapter_through_resets_and_time_outs(tmp_path)
     assert dones[4].tolist() == [1, 1] and dones[9].tolist() == [1, 1]  # every 5 steps: the time limit
     assert torch.equal(time_outs, dones.bool())  # 5 steps cannot reach a wall: every end is a time-out
     # rsl-rl's own bookkeeping (from dones) and the adapter's episode logs agree on the episode length
-    assert list(runner.logger.lenbuffer) == [5.0] * 8
-    assert scalars["Episode/length"] == [5.0, 5.0] and scalars["Train/mean_episode_length"] == [5.0, 5.0]
+    assert list(runner.logger.length_buffer) == [5.0] * 8
+    assert scalars["Episode/length"] == [5.0, 5.0] and scalars["Training/mean_episode_length"] == [5.0, 5.0]
     assert all(np.isfinite(v) for values in scalars.values() for v in values)
 
 

@@ -53,6 +53,15 @@ CHECKPOINT = re.compile(r"model_(\d+)\.pt")
 """rsl-rl-lib's checkpoint names, ``model_<iteration>.pt``."""
 
 
+def learning_iteration(completed: int) -> int | None:
+    """The ``current_learning_iteration`` that makes the next ``learn`` run iteration ``completed`` first.
+
+    rsl-rl-lib 6 keeps there the index of the last finished iteration (None before the first) and
+    starts ``learn`` after it.
+    """
+    return completed - 1 if completed else None
+
+
 def evaluation_seeds(seed: int, episodes: int) -> list[int]:
     """The reset seeds of every evaluation of a run with ``seed``: the same rule as the off-policy loop's."""
     return np.random.SeedSequence(seed, spawn_key=(3,)).generate_state(episodes).tolist()
@@ -120,7 +129,7 @@ class PPOTrainer:
         self.runner.add_git_repo_to_log(primitives.__file__)
         if blob:
             self.runner.alg.load(blob, None, strict=True)
-        self.runner.current_learning_iteration = self.iterations  # between chunks: iterations completed
+        self.runner.current_learning_iteration = learning_iteration(self.iterations)
         self._bar: tqdm | None = None
         self._callback: Callable[[PPOTrainer], None] | None = None
 
@@ -168,7 +177,7 @@ class PPOTrainer:
                     break
                 with self._console():
                     self.runner.learn(min(hp.iterations_per_eval, hp.iterations - self.iterations))
-                self.runner.current_learning_iteration = self.iterations  # learn() leaves its last index
+                self.runner.current_learning_iteration = learning_iteration(self.iterations)
                 self._prune()
                 write_status(layout, "running", self.checkpoint_step)
         except KeyboardInterrupt:
@@ -206,7 +215,7 @@ class PPOTrainer:
         if self._bar is not None:
             self._bar.update(step - self._bar.n)
             best = f"{self.best['mean_reward']:.1f}" if self.best else "-"
-            self._bar.set_postfix({"train_reward": f"{scalars.get('Train/mean_reward', float('nan')):.1f}",
+            self._bar.set_postfix({"train_reward": f"{scalars.get('Training/mean_reward', float('nan')):.1f}",
                                    "best_eval": best}, refresh=False)
         if self._callback is not None:
             self._callback(self)

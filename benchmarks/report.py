@@ -1,0 +1,361 @@
+"""Rebuild the thesis's tables 4 and 5 and its learning curves from our training runs (issue 6).
+
+Reads every run directory named ``ALGO-PRESET-sSEED`` in RUNS (``benchmarks/learning_curve.py``
+writes them), runs the transfer tests on each run's best actor and on the scripted baseline, and
+writes into OUT:
+
+- ``forward_to_goal.md``: table 4 (training) and table 5 (transfer) with the thesis's figures beside
+  ours (mean ± std over seeds), success and collision rates, and the verdict on the thesis's claims;
+- ``learning_curves.png``: evaluation reward against steps, mean and 95% bootstrap band over seeds;
+- ``forward_to_goal.json``: every number in the report, per run.
+
+Transfer results are cached in each run directory (``transfer/transfer.json``) and reused while
+the run's best step and the test settings are unchanged, so rerunning the report is cheap.
+
+    .venv/bin/python benchmarks/report.py [--runs runs/learning-curve] [--out benchmarks/results]
+        [--episodes 50] [--jobs 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from primitives.runs.metrics import read_metrics
+
+RUN_NAME = re.compile(r"^(?P<algo>td3|ddpg|ppo)-(?P<preset>[a-z0-9_]+)-s(?P<seed>\d+)$")
+WORLDS = ("training", "dynamic-goal", "boundary-free", "continuous-path")
+"""The training world first, then the thesis's three unseen worlds."""
+LOSS_WINDOW = 5_000
+"""Final actor and critic losses are the mean over this many last update steps."""
+
+THESIS_TABLE4 = {
+    "td3": {"steps": "200k", "max_avg_reward": 201.86, "max_episode_reward": 235.27, "best_step": 26_000,
+            "actor_loss": -30.0, "critic_loss": 5.0},
+    "ddpg": {"steps": "250k", "max_avg_reward": 165.26, "max_episode_reward": 210.69, "best_step": 105_000,
+             "actor_loss": -20.0, "critic_loss": 1.0},
+}
+"""Table 4 of the thesis (steps to best model from section 5.3.2's text)."""
+THESIS_TABLE5 = {
+    ("dynamic-goal", "td3"): 241.38, ("dynamic-goal", "ddpg"): 217.58,
+    ("boundary-free", "td3"): 238.72, ("boundary-free", "ddpg"): 213.79,
+    ("continuous-path", "td3"): 238.72, ("continuous-path", "ddpg"): 213.78,
+}
+"""Table 5 of the thesis: average reward over 50 episodes of 400 steps (it has no training-world row)."""
+
+
+@dataclass(frozen=True)
+class TrainingSummary:
+    """One run's table 4 figures."""
+
+    name: str
+    algo: str
+    preset: str
+    seed: int
+    state: str
+    steps_done: int
+    total_steps: int
+    max_avg_reward: float
+    max_episode_reward: float
+    best_eval_reward: float
+    best_step: int
+    final_actor_loss: float
+    final_critic_loss: float
+
+
+def summarize_training(run_dir: Path) -> TrainingSummary:
+    match = RUN_NAME.match(run_dir.name)
+    config = json.loads((run_dir / "config.json").read_text())
+    status = json.loads((run_dir / "status.json").read_text())
+    metrics = read_metrics(run_dir / "metrics")
+    episodes, evaluations, steps = metrics["episodes"], metrics["evaluations"], metrics["steps"]
+    best = int(np.argmax(evaluations["mean_reward"]))
+    return TrainingSummary(
+        name=run_dir.name, algo=match["algo"], preset=match["preset"], seed=int(match["seed"]),
+        state=str(status.get("state")), steps_done=int(steps["step"][-1]) if len(steps["step"]) else 0,
+        total_steps=int(config["total_steps"]),
+        max_avg_reward=float(np.max(episodes["average_reward"])),
+        max_episode_reward=float(np.max(episodes["reward"])),
+        best_eval_reward=float(evaluations["mean_reward"][best]), best_step=int(evaluations["step"][best]),
+        final_actor_loss=float(np.nanmean(steps["actor_loss"][-LOSS_WINDOW:])),
+        final_critic_loss=float(np.nanmean(steps["critic_loss"][-LOSS_WINDOW:])),
+    )
+
+
+class BestActor:
+    """A run's ``best/actor.pt`` as a composer policy (the export of it matches within 1e-5)."""
+
+    def __init__(self, path: Path) -> None:
+        from primitives.runs import load_actor
+
+        self.actor = load_actor(path)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        import torch
+
+        with torch.no_grad():
+            return self.actor(torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1)).numpy()[0]
+
+
+def transfer_job(job: tuple[str, str, int, int]) -> dict:
+    """Transfer tests of one run's best actor (or ``"scripted"``); cached in ``<dir>/transfer/``."""
+    from composer.skill import Skill, scripted_skill
+    from composer.transfer import TransferConfig, evaluate
+    from primitives import get_spec
+
+    directory, kind, episodes, best_step = job
+    cache = Path(directory) / "transfer" / "transfer.json"
+    config = TransferConfig(WORLDS, episodes, 0, 400, False, 0)
+    if cache.is_file():
+        cached = json.loads(cache.read_text())
+        if cached["config"] == json.loads(json.dumps(asdict(config))) and cached.get("best_step") == best_step:
+            return cached
+    if kind == "scripted":
+        skill = scripted_skill()
+    else:
+        spec = get_spec("forward-to-goal")
+        skill = Skill("forward-to-goal", Path(directory).name, BestActor(Path(directory) / "best" / "actor.pt"),
+                      kind.upper(), spec.initiation, spec.success)
+    started = time.perf_counter()
+    report = evaluate([skill], config)
+    data = report.to_dict() | {"best_step": best_step, "seconds": time.perf_counter() - started}
+    data.pop("episodes")
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    cache.write_text(json.dumps(data, indent=1))
+    return data
+
+
+def spread(values: list[float], digits: int = 1) -> str:
+    """``mean ± std`` over seeds (``mean`` alone for one seed)."""
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return f"{values[0]:.{digits}f}"
+    return f"{np.mean(values):.{digits}f} ± {np.std(values, ddof=1):.{digits}f}"
+
+
+def markdown(headers: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
+    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def groups(summaries: list[TrainingSummary]) -> dict[tuple[str, str], list[TrainingSummary]]:
+    out: dict[tuple[str, str], list[TrainingSummary]] = {}
+    for s in sorted(summaries, key=lambda s: (s.algo, s.preset != "thesis", s.seed)):
+        out.setdefault((s.algo, s.preset), []).append(s)
+    return out
+
+
+def table4(summaries: list[TrainingSummary]) -> str:
+    headers = ["Algorithm", "Preset", "Seeds", "Steps per run", "Max avg reward: thesis", "ours",
+               "Max episode reward: thesis", "ours", "Best evaluation reward", "Steps to best model: thesis", "ours",
+               "Final actor loss: thesis", "ours", "Final critic loss: thesis", "ours"]
+    rows = []
+    for (algo, preset), runs in groups(summaries).items():
+        thesis = THESIS_TABLE4.get(algo, {})
+        steps = sorted({s.steps_done for s in runs})
+        rows.append([
+            algo.upper(), preset, str(len(runs)), ", ".join(f"{n // 1000}k" for n in steps),
+            str(thesis.get("max_avg_reward", "-")), spread([s.max_avg_reward for s in runs]),
+            str(thesis.get("max_episode_reward", "-")), spread([s.max_episode_reward for s in runs]),
+            spread([s.best_eval_reward for s in runs]),
+            str(thesis.get("best_step", "-")), spread([s.best_step for s in runs], 0),
+            str(thesis.get("actor_loss", "-")), spread([s.final_actor_loss for s in runs], 2),
+            str(thesis.get("critic_loss", "-")), spread([s.final_critic_loss for s in runs], 3),
+        ])
+    return markdown(headers, rows)
+
+
+def world_rows(transfer: dict) -> dict[str, dict]:
+    return {row["world"]: row for row in transfer["rows"]}
+
+
+def table5(summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
+    headers = ["Environment", "Agent", "Seeds", "Average reward: thesis", "ours", "Success rate", "Collision rate",
+               "Mean steps to goal"]
+    rows = []
+    for world in WORLDS:
+        for (algo, preset), runs in groups(summaries).items():
+            per_run = [world_rows(transfers[s.name])[world] for s in runs]
+            steps = [r["mean_steps_to_goal"] for r in per_run if r["mean_steps_to_goal"] is not None]
+            rows.append([
+                world, f"{algo.upper()} {preset}", str(len(runs)),
+                str(THESIS_TABLE5.get((world, algo), "-")), spread([r["average_reward"] for r in per_run]),
+                f"{100 * np.mean([r['success_rate'] for r in per_run]):.0f}%",
+                f"{100 * np.mean([r['collision_rate'] for r in per_run]):.0f}%",
+                f"{np.mean(steps):.0f}" if steps else "-",
+            ])
+        row = world_rows(baseline)[world]
+        rows.append([world, "scripted controller", "-", "-", f"{row['average_reward']:.1f} ± {row['reward_std']:.1f}",
+                     f"{100 * row['success_rate']:.0f}%", f"{100 * row['collision_rate']:.0f}%",
+                     "-" if row["mean_steps_to_goal"] is None else f"{row['mean_steps_to_goal']:.0f}"])
+    return markdown(headers, rows)
+
+
+def bootstrap_band(curves: np.ndarray, rng: np.random.Generator, draws: int = 2_000) -> tuple[np.ndarray, np.ndarray]:
+    """95% bootstrap interval of the mean over seeds (rows) at every step (columns)."""
+    picks = rng.integers(0, len(curves), size=(draws, len(curves)))
+    means = curves[picks].mean(axis=1)
+    return np.percentile(means, 2.5, axis=0), np.percentile(means, 97.5, axis=0)
+
+
+def plot_curves(run_dirs: dict[str, Path], summaries: list[TrainingSummary], path: Path) -> None:
+    rng = np.random.default_rng(0)
+    algos = sorted({s.algo for s in summaries}, key=["td3", "ddpg", "ppo"].index)
+    fig = Figure(figsize=(6 * len(algos), 4.5), layout="constrained")
+    axes = fig.subplots(1, len(algos), sharey=True, squeeze=False)[0]
+    for ax, algo in zip(axes, algos, strict=True):
+        for (a, preset), runs in groups(summaries).items():
+            if a != algo:
+                continue
+            evaluations = [read_metrics(run_dirs[s.name] / "metrics")["evaluations"] for s in runs]
+            n = min(len(e["step"]) for e in evaluations)
+            steps = evaluations[0]["step"][:n]
+            curves = np.stack([e["mean_reward"][:n] for e in evaluations])
+            line = ax.plot(steps, curves.mean(axis=0), marker="o", markersize=2,
+                           label=f"{preset} (mean of {len(runs)} seeds)")[0]
+            if len(runs) > 1:
+                low, high = bootstrap_band(curves, rng)
+                ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2)
+        ax.axhline(THESIS_TABLE4["td3"]["max_episode_reward"], color="k", linestyle="--", linewidth=1,
+                   label="thesis TD3 best (235.27)")
+        ax.axhline(160, color="grey", linestyle=":", linewidth=1, label="standing still (~160)")
+        ax.set_title(f"{algo.upper()}: evaluation reward (10 episodes of 400 steps)")
+        ax.set_xlabel("environment step")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower right", fontsize=8)
+    axes[0].set_ylabel("episode reward (band: 95% bootstrap CI of the mean)")
+    fig.savefig(path, dpi=90)
+
+
+def claim(text: str, holds: bool, evidence: str) -> str:
+    return f"- {text}: **{'holds' if holds else 'does not hold'}** ({evidence})."
+
+
+def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
+    by = groups(summaries)
+    lines = []
+
+    def mean_of(algo: str, preset: str, key: str) -> float | None:
+        runs = by.get((algo, preset))
+        return float(np.mean([getattr(s, key) for s in runs])) if runs else None
+
+    def transfer_mean(algo: str, preset: str, world: str, key: str = "average_reward") -> float | None:
+        runs = by.get((algo, preset))
+        return float(np.mean([world_rows(transfers[s.name])[world][key] for s in runs])) if runs else None
+
+    for preset in ("thesis", "tuned"):
+        td3, ddpg = mean_of("td3", preset, "max_avg_reward"), mean_of("ddpg", preset, "max_avg_reward")
+        if td3 is not None and ddpg is not None:
+            lines.append(claim(f"TD3 trains to a higher max average reward than DDPG ({preset} preset)", td3 > ddpg,
+                               f"{td3:.1f} against {ddpg:.1f}"))
+        unseen = [(w, transfer_mean("td3", preset, w), transfer_mean("ddpg", preset, w)) for w in WORLDS[1:]]
+        if all(t is not None and d is not None for _, t, d in unseen):
+            lines.append(claim(f"TD3 beats DDPG in every unseen world ({preset} preset)", all(t > d for _, t, d in unseen),
+                               ", ".join(f"{w} {t:.1f} against {d:.1f}" for w, t, d in unseen)))
+    for preset in ("thesis", "tuned"):
+        rewards = [transfer_mean("td3", preset, w) for w in WORLDS[1:]]
+        success = [transfer_mean("td3", preset, w, "success_rate") for w in WORLDS[1:]]
+        if None not in rewards:
+            thesis = [THESIS_TABLE5[(w, "td3")] for w in WORLDS[1:]]
+            lines.append(claim(f"TD3 ({preset}) reaches the thesis's table 5 rewards in the unseen worlds",
+                               all(r >= t for r, t in zip(rewards, thesis, strict=True)),
+                               ", ".join(f"{r:.1f} vs {t}" for r, t in zip(rewards, thesis, strict=True))
+                               + f"; success {', '.join(f'{100 * s:.0f}%' for s in success)}"))
+    scripted = [world_rows(baseline)[w]["average_reward"] for w in WORLDS[1:]]
+    best_td3 = [max((transfer_mean("td3", p, w) or -np.inf) for p in ("thesis", "tuned")) for w in WORLDS[1:]]
+    lines.append(claim("the best learned TD3 beats the hand-written controller in the unseen worlds",
+                       all(t > s for t, s in zip(best_td3, scripted, strict=True)),
+                       ", ".join(f"{t:.1f} vs {s:.1f}" for t, s in zip(best_td3, scripted, strict=True))))
+    return "\n".join(lines)
+
+
+WHY = """\
+Why the figures differ from the thesis's:
+
+- **Reward scale.** Equations 1-5 pay at most 1 per step, so 400 steps bound an episode at 400.
+  Standing still already earns about 0.4 per step (160 per episode): the distance term is flat
+  and equation 4 pays its full share when nothing moves. While the car drives, its chassis
+  pitches at 0.10-0.15 rad/s in our PyBullet racecar, above equation 4's 0.09 rad/s threshold, so
+  most moving steps lose that share. Driving to the goal has to beat standing still by reaching
+  the goal early and stopping there; the thesis's 235 (0.59 per step) is in that range, and the
+  scripted controller shows what a direct drive earns on our scale.
+- **World geometry.** The thesis gives the corridor and goal only as pictures; ours is a 2 m wide
+  corridor with the goal 4-5 m ahead. A closer goal or a wider corridor changes every figure.
+- **Learning rate.** Table 4's TD3 learns with 1e-6 for actor and critic; with that rate our
+  critic barely moves in 100k steps and the actor stays near its initial output. The `tuned`
+  preset (3e-4, observation normalisation, correlated exploration noise, gamma 0.995, 64x64
+  networks) is what learns to drive.
+- **Seeds.** The thesis reports one run per algorithm; we report the mean and spread over seeds.
+"""
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--runs", type=Path, default=Path("runs/learning-curve"))
+    parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
+    parser.add_argument("--episodes", type=int, default=50, help="transfer-test episodes per world (thesis: 50)")
+    parser.add_argument("--jobs", type=int, default=2, help="transfer tests in parallel")
+    args = parser.parse_args()
+
+    run_dirs = {d.name: d for d in sorted(args.runs.iterdir())
+                if RUN_NAME.match(d.name) and (d / "best" / "actor.pt").is_file()}
+    if not run_dirs:
+        raise SystemExit(f"no runs named ALGO-PRESET-sSEED with a best actor in {args.runs}; "
+                         "train some with benchmarks/learning_curve.py")
+    summaries = [summarize_training(d) for d in run_dirs.values()]
+    jobs = [(str(run_dirs[s.name]), s.algo, args.episodes, s.best_step) for s in summaries]
+    jobs.append((str(args.runs / "baseline-scripted"), "scripted", args.episodes, 0))
+    started = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        results = list(pool.map(transfer_job, jobs))
+    *run_results, baseline = results
+    transfers = {s.name: r for s, r in zip(summaries, run_results, strict=True)}
+    print(f"transfer tests: {time.perf_counter() - started:.0f} s (cached results reused)")
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    plot_curves(run_dirs, summaries, args.out / "learning_curves.png")
+    unfinished = [f"{s.name} ({s.state} at step {s.steps_done} of {s.total_steps})"
+                  for s in summaries if s.state != "finished"]
+    report = "\n\n".join([
+        "# Forward-to-goal: the thesis's tables 4 and 5 rebuilt",
+        f"Generated by `benchmarks/report.py --runs {args.runs} --episodes {args.episodes}` from the run "
+        f"directories of `benchmarks/learning_curve.py`. Runs: {', '.join(run_dirs)}."
+        + (f" Not finished: {', '.join(unfinished)}." if unfinished else ""),
+        "## Table 4: training",
+        "Ours: mean ± std over seeds. *Max avg reward* is the best mean of 100 consecutive training episodes, "
+        "*max episode reward* the best training episode, *best evaluation reward* the best mean over 10 "
+        "deterministic evaluation episodes (the saved model), *steps to best model* its step; final losses are "
+        f"means over the last {LOSS_WINDOW} update steps.",
+        table4(summaries),
+        "## Table 5: transfer tests",
+        f"{args.episodes} episodes of at most 400 steps per world and run, reset seeds 0 to {args.episodes - 1} "
+        "for every agent, safety guard off, best actor of each run. Ours: mean ± std over seeds of each run's "
+        "average reward; success (within 0.5 m of the goal at some step) and collision rates pooled over seeds. "
+        "The scripted controller (`primitives/forward_to_goal/controller.py`) is the classical baseline: ± is "
+        "its std over episodes.",
+        table5(summaries, transfers, baseline),
+        "## Learning curves",
+        "![evaluation reward against steps](learning_curves.png)",
+        "## Verdict on the thesis's claims",
+        verdict(summaries, transfers, baseline),
+        WHY,
+    ])
+    (args.out / "forward_to_goal.md").write_text(report + "\n")
+    numbers = {"training": [asdict(s) for s in summaries], "transfer": transfers, "baseline": baseline}
+    (args.out / "forward_to_goal.json").write_text(json.dumps(numbers, indent=1) + "\n")
+    print(report)
+    print(f"\nwrote {args.out / 'forward_to_goal.md'}, {args.out / 'learning_curves.png'} and "
+          f"{args.out / 'forward_to_goal.json'}")
+
+
+if __name__ == "__main__":
+    main()
