@@ -32,6 +32,7 @@ from matplotlib.figure import Figure
 from primitives.runs.metrics import read_metrics
 
 RUN_NAME = re.compile(r"^(?P<algo>td3|ddpg|ppo)-(?P<preset>[a-z0-9_]+)-s(?P<seed>\d+)$")
+ALGOS = ("td3", "ddpg", "ppo")
 WORLDS = ("training", "dynamic-goal", "boundary-free", "continuous-path")
 """The training world first, then the thesis's three unseen worlds."""
 LOSS_WINDOW = 5_000
@@ -51,6 +52,14 @@ THESIS_TABLE5 = {
 }
 """Table 5 of the thesis: average reward over 50 episodes of 400 steps (it has no training-world row)."""
 
+VARIANTS = {
+    "tuned_smooth02": "the `tuned` TD3 with TD3's default target smoothing (policy noise 0.2, clip 0.5), the "
+                      "preset before this study: `--policy-noise 0.2 --noise-clip 0.5`",
+    "tuned_delay1": "the `tuned_smooth02` TD3 with the actor updated every step: `--policy-noise 0.2 --noise-clip 0.5 "
+                    "--policy-delay 1`",
+}
+"""Runs of a preset with some values overridden, named ``ALGO-PRESET_LABEL-sSEED``: what they changed."""
+
 
 @dataclass(frozen=True)
 class TrainingSummary:
@@ -69,6 +78,8 @@ class TrainingSummary:
     best_step: int
     final_actor_loss: float
     final_critic_loss: float
+    drove_to_goal: bool
+    """Whether some evaluation (without crashing) reached the goal in at least half its episodes."""
 
 
 def summarize_training(run_dir: Path) -> TrainingSummary:
@@ -87,6 +98,7 @@ def summarize_training(run_dir: Path) -> TrainingSummary:
         best_eval_reward=float(evaluations["mean_reward"][best]), best_step=int(evaluations["step"][best]),
         final_actor_loss=float(np.nanmean(steps["actor_loss"][-LOSS_WINDOW:])),
         final_critic_loss=float(np.nanmean(steps["critic_loss"][-LOSS_WINDOW:])),
+        drove_to_goal=bool(np.any((evaluations["success_rate"] >= 0.5) & (evaluations["collision_rate"] == 0))),
     )
 
 
@@ -99,6 +111,7 @@ class BestActor:
         self.actor = load_actor(path)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
+        """The action ``(2,)`` for one observation ``(414,)``."""
         import torch
 
         with torch.no_grad():
@@ -133,6 +146,58 @@ def transfer_job(job: tuple[str, str, int, int]) -> dict:
     return data
 
 
+def input_shift(actor_path: Path, episodes: int = 5) -> dict[str, float] | None:
+    """Mean |z-score| of the lidar inputs at the first step of each world under the actor's normaliser.
+
+    How far a world's observations lie from the training data the actor was normalised on; None
+    for an actor without a normaliser.
+    """
+    from envs import OBS_LAYOUT
+    from primitives.forward_to_goal.env import make_env
+    from primitives.runs import load_actor
+
+    normalizer = load_actor(actor_path).normalizer
+    if not hasattr(normalizer, "_mean"):
+        return None
+    mean, std = normalizer._mean.numpy()[0], normalizer._std.numpy()[0]
+    lidar = np.r_[OBS_LAYOUT["lidar_hit_fraction"], OBS_LAYOUT["lidar_hit_point"]]
+    shift = {}
+    for world in WORLDS:
+        env = make_env(world)
+        try:
+            first = np.stack([env.reset(seed=k)[0] for k in range(episodes)])
+        finally:
+            env.close()
+        shift[world] = float(np.abs((first[:, lidar] - mean[lidar]) / (std[lidar] + 1e-8)).mean())
+    return shift
+
+
+def shift_table(run_dirs: dict[str, Path], shipped: list[str]) -> str:
+    rows = []
+    for name in shipped:
+        shift = input_shift(run_dirs[name] / "best" / "actor.pt")
+        if shift is not None:
+            rows.append([name] + [f"{shift[w]:.1f}" for w in WORLDS])
+    return markdown(["Actor", *WORLDS], rows) if rows else "No actor has an observation normaliser."
+
+
+def shipped_primitives(run_dirs: dict[str, Path]) -> list[tuple[str, dict]]:
+    """``(ref, index entry)`` of every version in the project's ``exports/`` made from one of these runs."""
+    from primitives.export import ArtifactStore
+
+    store = ArtifactStore(Path(__file__).resolve().parents[1] / "exports")
+    ours = {d.resolve() for d in run_dirs.values()}
+    return [(f"{name}@{version}", entry) for name, versions in store.index().items()
+            for version, entry in sorted(versions.items()) if Path(entry["source_run"]).resolve() in ours]
+
+
+def shipped_table(shipped: list[tuple[str, dict]]) -> str:
+    rows = [[ref, Path(e["source_run"]).name, e["algorithm"].upper(), str(e["training_steps"]),
+             f"{e['mean_reward']:.1f} ± {e['std_reward']:.1f}", f"{100 * e['success_rate']:.0f}%", e["sha256"][:12]]
+            for ref, e in shipped]
+    return markdown(["Version", "Run", "Algorithm", "Best step", "Evaluation reward", "Success", "sha256"], rows)
+
+
 def spread(values: list[float], digits: int = 1) -> str:
     """``mean ± std`` over seeds (``mean`` alone for one seed)."""
     if not values:
@@ -149,7 +214,10 @@ def markdown(headers: list[str], rows: list[list[str]]) -> str:
 
 def groups(summaries: list[TrainingSummary]) -> dict[tuple[str, str], list[TrainingSummary]]:
     out: dict[tuple[str, str], list[TrainingSummary]] = {}
-    for s in sorted(summaries, key=lambda s: (s.algo, s.preset != "thesis", s.seed)):
+    def order(s: TrainingSummary) -> tuple:
+        return ALGOS.index(s.algo), {"thesis": 0, "tuned": 1}.get(s.preset, 2), s.preset, s.seed
+
+    for s in sorted(summaries, key=order):
         out.setdefault((s.algo, s.preset), []).append(s)
     return out
 
@@ -157,7 +225,8 @@ def groups(summaries: list[TrainingSummary]) -> dict[tuple[str, str], list[Train
 def table4(summaries: list[TrainingSummary]) -> str:
     headers = ["Algorithm", "Preset", "Seeds", "Steps per run", "Max avg reward: thesis", "ours",
                "Max episode reward: thesis", "ours", "Best evaluation reward", "Steps to best model: thesis", "ours",
-               "Final actor loss: thesis", "ours", "Final critic loss: thesis", "ours"]
+               "Final actor loss: thesis", "ours", "Final critic loss: thesis", "ours",
+               "Runs that learnt to reach the goal"]
     rows = []
     for (algo, preset), runs in groups(summaries).items():
         thesis = THESIS_TABLE4.get(algo, {})
@@ -170,8 +239,14 @@ def table4(summaries: list[TrainingSummary]) -> str:
             str(thesis.get("best_step", "-")), spread([s.best_step for s in runs], 0),
             str(thesis.get("actor_loss", "-")), spread([s.final_actor_loss for s in runs], 2),
             str(thesis.get("critic_loss", "-")), spread([s.final_critic_loss for s in runs], 3),
+            f"{sum(s.drove_to_goal for s in runs)} of {len(runs)}",
         ])
     return markdown(headers, rows)
+
+
+def variant_notes(summaries: list[TrainingSummary]) -> str:
+    labels = sorted({s.preset for s in summaries} & VARIANTS.keys())
+    return "\n".join(f"- *{label}*: {VARIANTS[label]}." for label in labels) or "All runs use their preset unchanged."
 
 
 def world_rows(transfer: dict) -> dict[str, dict]:
@@ -209,7 +284,7 @@ def bootstrap_band(curves: np.ndarray, rng: np.random.Generator, draws: int = 2_
 
 def plot_curves(run_dirs: dict[str, Path], summaries: list[TrainingSummary], path: Path) -> None:
     rng = np.random.default_rng(0)
-    algos = sorted({s.algo for s in summaries}, key=["td3", "ddpg", "ppo"].index)
+    algos = sorted({s.algo for s in summaries}, key=ALGOS.index)
     fig = Figure(figsize=(6 * len(algos), 4.5), layout="constrained")
     axes = fig.subplots(1, len(algos), sharey=True, squeeze=False)[0]
     for ax, algo in zip(axes, algos, strict=True):
@@ -253,13 +328,21 @@ def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseli
         return float(np.mean([world_rows(transfers[s.name])[world][key] for s in runs])) if runs else None
 
     for preset in ("thesis", "tuned"):
+        td3, ddpg = by.get(("td3", preset)), by.get(("ddpg", preset))
+        if td3 and ddpg:
+            td3_rate, ddpg_rate = (sum(s.drove_to_goal for s in runs) / len(runs) for runs in (td3, ddpg))
+            lines.append(claim(f"TD3 learns to reach the goal at least as reliably as DDPG ({preset} preset)",
+                               td3_rate >= ddpg_rate,
+                               f"{sum(s.drove_to_goal for s in td3)} of {len(td3)} TD3 runs against "
+                               f"{sum(s.drove_to_goal for s in ddpg)} of {len(ddpg)} DDPG runs"))
         td3, ddpg = mean_of("td3", preset, "max_avg_reward"), mean_of("ddpg", preset, "max_avg_reward")
         if td3 is not None and ddpg is not None:
             lines.append(claim(f"TD3 trains to a higher max average reward than DDPG ({preset} preset)", td3 > ddpg,
                                f"{td3:.1f} against {ddpg:.1f}"))
         unseen = [(w, transfer_mean("td3", preset, w), transfer_mean("ddpg", preset, w)) for w in WORLDS[1:]]
         if all(t is not None and d is not None for _, t, d in unseen):
-            lines.append(claim(f"TD3 beats DDPG in every unseen world ({preset} preset)", all(t > d for _, t, d in unseen),
+            lines.append(claim(f"TD3 beats DDPG in every unseen world ({preset} preset)",
+                               all(t > d for _, t, d in unseen),
                                ", ".join(f"{w} {t:.1f} against {d:.1f}" for w, t, d in unseen)))
     for preset in ("thesis", "tuned"):
         rewards = [transfer_mean("td3", preset, w) for w in WORLDS[1:]]
@@ -312,15 +395,17 @@ def main() -> None:
         raise SystemExit(f"no runs named ALGO-PRESET-sSEED with a best actor in {args.runs}; "
                          "train some with benchmarks/learning_curve.py")
     summaries = [summarize_training(d) for d in run_dirs.values()]
-    jobs = [(str(run_dirs[s.name]), s.algo, args.episodes, s.best_step) for s in summaries]
+    presets = [s for s in summaries if s.preset not in VARIANTS]  # variants are compared in training only
+    jobs = [(str(run_dirs[s.name]), s.algo, args.episodes, s.best_step) for s in presets]
     jobs.append((str(args.runs / "baseline-scripted"), "scripted", args.episodes, 0))
     started = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(transfer_job, jobs))
     *run_results, baseline = results
-    transfers = {s.name: r for s, r in zip(summaries, run_results, strict=True)}
+    transfers = {s.name: r for s, r in zip(presets, run_results, strict=True)}
     print(f"transfer tests: {time.perf_counter() - started:.0f} s (cached results reused)")
 
+    shipped = shipped_primitives(run_dirs)
     args.out.mkdir(parents=True, exist_ok=True)
     plot_curves(run_dirs, summaries, args.out / "learning_curves.png")
     unfinished = [f"{s.name} ({s.state} at step {s.steps_done} of {s.total_steps})"
@@ -334,19 +419,28 @@ def main() -> None:
         "Ours: mean ± std over seeds. *Max avg reward* is the best mean of 100 consecutive training episodes, "
         "*max episode reward* the best training episode, *best evaluation reward* the best mean over 10 "
         "deterministic evaluation episodes (the saved model), *steps to best model* its step; final losses are "
-        f"means over the last {LOSS_WINDOW} update steps.",
+        f"means over the last {LOSS_WINDOW} update steps. A run *learnt to reach the goal* if some evaluation "
+        "reached it in at least half its episodes without a collision.",
         table4(summaries),
+        variant_notes(summaries),
         "## Table 5: transfer tests",
         f"{args.episodes} episodes of at most 400 steps per world and run, reset seeds 0 to {args.episodes - 1} "
         "for every agent, safety guard off, best actor of each run. Ours: mean ± std over seeds of each run's "
         "average reward; success (within 0.5 m of the goal at some step) and collision rates pooled over seeds. "
         "The scripted controller (`primitives/forward_to_goal/controller.py`) is the classical baseline: ± is "
         "its std over episodes.",
-        table5(summaries, transfers, baseline),
+        table5(presets, transfers, baseline),
+        "## Shipped primitives",
+        "The versions committed in `exports/` (the best actor of a run each; `primitives show REF` prints the "
+        "manifest). The learned actors normalise their inputs with running statistics of the training world; "
+        "the table below gives how far each world's first observations lie from them (mean |z-score| of the "
+        "400 lidar inputs over the first observation of 5 episodes):",
+        shipped_table(shipped),
+        shift_table(run_dirs, [Path(e["source_run"]).name for _, e in shipped]),
         "## Learning curves",
         "![evaluation reward against steps](learning_curves.png)",
         "## Verdict on the thesis's claims",
-        verdict(summaries, transfers, baseline),
+        verdict(presets, transfers, baseline),
         WHY,
     ])
     (args.out / "forward_to_goal.md").write_text(report + "\n")

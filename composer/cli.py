@@ -66,8 +66,9 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
 
     demo = subparsers.add_parser(
         "demo", help="the transfer tests in a minute, with a recording to open",
-        description="Run the transfer tests with the latest exported forward-to-goal (or the scripted controller if "
-                    "none is exported), print the table and the command that opens the recording.",
+        description="Run the transfer tests with the shipped TD3 forward-to-goal (the latest TD3 export; the "
+                    "scripted controller if none is exported), print the table and the command that opens the "
+                    "recording.",
     )
     demo.add_argument("--episodes", type=int, default=3, help="episodes per world (default 3)")
     demo.add_argument("--out", default="runs/demo", help="output folder (default runs/demo)")
@@ -151,12 +152,23 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
 
 def demo_skill() -> tuple[Skill, str]:
-    """The latest exported forward-to-goal, or the scripted controller when the registry has none."""
+    """The latest TD3 export of forward-to-goal (else the latest export), or the scripted controller."""
     try:
-        skill = load_skill("forward-to-goal")
-        return skill, f"using the latest exported primitive {skill.ref} ({skill.algorithm})"
+        skill = load_skill("forward-to-goal", latest_version_by("forward-to-goal", "td3"))
+        m = skill.manifest
+        return skill, (f"using the exported primitive {skill.ref}: {skill.algorithm}, preset {m.get('preset', '?')}, "
+                       f"seed {m.get('seed', '?')}, best of {m.get('training_steps', '?')} training steps")
     except (ValueError, LookupError, FileNotFoundError, ImportError) as error:
         return scripted_skill(), f"no exported forward-to-goal to load ({error}); using the scripted controller"
+
+
+def latest_version_by(primitive: str, algorithm: str) -> str | None:
+    """The newest version of ``primitive`` in the store trained with ``algorithm``; None if there is none."""
+    from primitives.export import ArtifactStore
+
+    versions = ArtifactStore().index().get(primitive, {})
+    chosen = [v for v, entry in versions.items() if str(entry.get("algorithm", "")).lower() == algorithm]
+    return str(max(chosen)) if chosen else None
 
 
 def run_demo(args: argparse.Namespace) -> int:
@@ -169,4 +181,6 @@ def run_demo(args: argparse.Namespace) -> int:
     return 0
 
 
-__all__ = ["add_parsers", "demo_skill", "run_compose", "run_demo", "run_evaluate", "viewer_command"]
+__all__ = [
+    "add_parsers", "demo_skill", "latest_version_by", "run_compose", "run_demo", "run_evaluate", "viewer_command",
+]

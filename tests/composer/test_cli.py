@@ -70,7 +70,20 @@ def test_demo_falls_back_to_the_scripted_controller_and_prints_how_to_open_the_r
     assert text.strip().splitlines()[-1] == f"open it with: {cli.viewer_command(tmp_path / 'demo' / 'transfer.rrd')}"
 
 
-def test_demo_prefers_the_latest_export(monkeypatch):
-    monkeypatch.setattr(cli, "load_skill", lambda name, version=None: make_skill(Seek(), version="7"))
+def test_demo_prefers_the_latest_td3_export_over_a_newer_ddpg_one(tmp_path, monkeypatch):
+    store = tmp_path / "store"
+    store.mkdir()
+    entries = {"1": {"algorithm": "td3"}, "2": {"algorithm": "td3"}, "3": {"algorithm": "ddpg"}}
+    (store / "index.json").write_text(json.dumps({"format": 1, "primitives": {"forward-to-goal": entries}}))
+    monkeypatch.setenv("PRIMITIVES_STORE", str(store))
+    asked = []
+
+    def fake_load(name, version=None):
+        asked.append(version)
+        return make_skill(Seek(), version=version)
+
+    monkeypatch.setattr(cli, "load_skill", fake_load)
     skill, note = cli.demo_skill()
-    assert skill.ref == "forward-to-goal@7" and "latest exported primitive forward-to-goal@7" in note
+    assert asked == ["2"] and skill.ref == "forward-to-goal@2" and note.startswith("using the exported primitive")
+    assert cli.latest_version_by("forward-to-goal", "ddpg") == "3"
+    assert cli.latest_version_by("forward-to-goal", "ppo") is None
