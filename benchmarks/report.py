@@ -120,10 +120,13 @@ class BestActor:
 
 def transfer_job(job: tuple[str, str, int, int]) -> dict:
     """Transfer tests of one run's best actor (or ``"scripted"``); cached in ``<dir>/transfer/``."""
+    import torch
+
     from composer.skill import Skill, scripted_skill
     from composer.transfer import TransferConfig, evaluate
     from primitives import get_spec
 
+    torch.set_num_threads(1)  # one small actor per step: more threads only contend with the other job
     directory, kind, episodes, best_step = job
     cache = Path(directory) / "transfer" / "transfer.json"
     config = TransferConfig(WORLDS, episodes, 0, 400, False, 0)
@@ -392,10 +395,16 @@ Why the figures differ from the thesis's:
   scripted controller shows what a direct drive earns on our scale.
 - **World geometry.** The thesis gives the corridor and goal only as pictures; ours is a 2 m wide
   corridor with the goal 4-5 m ahead. A closer goal or a wider corridor changes every figure.
-- **Learning rate.** Table 4's TD3 learns with 1e-6 for actor and critic; with that rate our
-  critic barely moves in 100k steps and the actor stays near its initial output. The `tuned`
-  preset (3e-4, observation normalisation, correlated exploration noise, gamma 0.995, 64x64
-  networks) is what learns to drive.
+- **Learning rate.** Table 4's TD3 learns with 1e-6 for actor and critic; with that rate and with
+  table 4's DDPG rates our runs never learnt to reach the goal (table 4's last column). The
+  `tuned` preset (3e-4, observation normalisation, correlated exploration noise, gamma 0.995,
+  64x64 networks) is what learns to drive, and DDPG does so more reliably than TD3 here.
+- **Transfer.** The learned actors stop because the training world's front wall comes close; in
+  the dynamic-goal and continuous-path worlds there is no such wall near the goal and they drive
+  on into a side wall, and in the boundary-free world no ray hits anything, which puts their
+  lidar inputs several standard deviations outside their normaliser's statistics (the shift
+  table above). Seeds that learnt to stand still score about 160 and never crash, which is why a
+  TD3 mean can exceed a DDPG mean while reaching the goal less often.
 - **Seeds.** The thesis reports one run per algorithm; we report the mean and spread over seeds.
 """
 

@@ -2,10 +2,10 @@
 
 rsl-rl-lib 6 reports each iteration through a ``LogWriter``: ``Loss/value``, ``Loss/surrogate``,
 ``Loss/entropy``, ``Optimizer/learning_rate``, ``Model/mean_policy_std``, ``Performance/*``,
-``Training/mean_reward``, ``Training/mean_episode_length`` and the adapter's ``Episode/*`` means. ``IterationLog.writer_factory``
-gives rsl-rl-lib a writer that collects one iteration's scalars and hands them to ``IterationLog.log``
-(one JSON line: ``{"step", "iteration", "<tag>": value, ...}``) and to a callback (the trainer's
-metrics and progress bar).
+``Training/mean_reward``, ``Training/mean_episode_length`` and the adapter's ``Episode/*`` means.
+``IterationLog.writer_factory`` gives rsl-rl-lib a writer that collects one iteration's scalars and
+hands them to ``IterationLog.log`` (one JSON line: ``{"step", "iteration", "<tag>": value, ...}``)
+and to a callback (the trainer's metrics and progress bar).
 """
 
 from __future__ import annotations
