@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from composer.report import markdown_table
 from primitives.runs.metrics import read_metrics
 
 RUN_NAME = re.compile(r"^(?P<algo>td3|ddpg|ppo)-(?P<preset>[a-z0-9_]+)-s(?P<seed>\d+)$")
@@ -181,7 +182,7 @@ def shift_table(run_dirs: dict[str, Path], shipped: list[str]) -> str:
         shift = input_shift(run_dirs[name] / "best" / "actor.pt")
         if shift is not None:
             rows.append([name] + [f"{shift[w]:.1f}" for w in WORLDS])
-    return markdown(["Actor", *WORLDS], rows) if rows else "No actor has an observation normaliser."
+    return markdown_table(["Actor", *WORLDS], rows) if rows else "No actor has an observation normaliser."
 
 
 def shipped_primitives(run_dirs: dict[str, Path]) -> list[tuple[str, dict]]:
@@ -198,7 +199,7 @@ def shipped_table(shipped: list[tuple[str, dict]]) -> str:
     rows = [[ref, Path(e["source_run"]).name, e["algorithm"].upper(), str(e["training_steps"]),
              f"{e['mean_reward']:.1f} ± {e['std_reward']:.1f}", f"{100 * e['success_rate']:.0f}%", e["sha256"][:12]]
             for ref, e in shipped]
-    return markdown(["Version", "Run", "Algorithm", "Best step", "Evaluation reward", "Success", "sha256"], rows)
+    return markdown_table(["Version", "Run", "Algorithm", "Best step", "Evaluation reward", "Success", "sha256"], rows)
 
 
 def spread(values: list[float], digits: int = 1) -> str:
@@ -208,11 +209,6 @@ def spread(values: list[float], digits: int = 1) -> str:
     if len(values) == 1:
         return f"{values[0]:.{digits}f}"
     return f"{np.mean(values):.{digits}f} ± {np.std(values, ddof=1):.{digits}f}"
-
-
-def markdown(headers: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
-    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
 
 
 def groups(summaries: list[TrainingSummary]) -> dict[tuple[str, str], list[TrainingSummary]]:
@@ -244,7 +240,7 @@ def table4(summaries: list[TrainingSummary]) -> str:
             str(thesis.get("critic_loss", "-")), spread([s.final_critic_loss for s in runs], 3),
             f"{sum(s.drove_to_goal for s in runs)} of {len(runs)}",
         ])
-    return markdown(headers, rows)
+    return markdown_table(headers, rows)
 
 
 def variant_notes(summaries: list[TrainingSummary]) -> str:
@@ -275,7 +271,7 @@ def table5(summaries: list[TrainingSummary], transfers: dict[str, dict], baselin
         rows.append([world, "scripted controller", "-", "-", f"{row['average_reward']:.1f} ± {row['reward_std']:.1f}",
                      f"{100 * row['success_rate']:.0f}%", f"{100 * row['collision_rate']:.0f}%",
                      "-" if row["mean_steps_to_goal"] is None else f"{row['mean_steps_to_goal']:.0f}"])
-    return markdown(headers, rows)
+    return markdown_table(headers, rows)
 
 
 def summary_table(summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
@@ -294,7 +290,7 @@ def summary_table(summaries: list[TrainingSummary], transfers: dict[str, dict], 
                     spread([r["average_reward"] for r in per_run]) + success]
         scripted = world_rows(baseline)[world]
         rows.append(row + [f"{scripted['average_reward']:.1f} ({100 * scripted['success_rate']:.0f}%)"])
-    return markdown(headers, rows)
+    return markdown_table(headers, rows)
 
 
 def bootstrap_band(curves: np.ndarray, rng: np.random.Generator, draws: int = 2_000) -> tuple[np.ndarray, np.ndarray]:
