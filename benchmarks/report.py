@@ -40,9 +40,9 @@ LOSS_WINDOW = 5_000
 """Final actor and critic losses are the mean over this many last update steps."""
 
 THESIS_TABLE4 = {
-    "td3": {"steps": "200k", "max_avg_reward": 201.86, "max_episode_reward": 235.27, "best_step": 26_000,
+    "td3": {"max_avg_reward": 201.86, "max_episode_reward": 235.27, "best_step": 26_000,
             "actor_loss": -30.0, "critic_loss": 5.0},
-    "ddpg": {"steps": "250k", "max_avg_reward": 165.26, "max_episode_reward": 210.69, "best_step": 105_000,
+    "ddpg": {"max_avg_reward": 165.26, "max_episode_reward": 210.69, "best_step": 105_000,
              "actor_loss": -20.0, "critic_loss": 1.0},
 }
 """Table 4 of the thesis (steps to best model from section 5.3.2's text)."""
@@ -54,8 +54,8 @@ THESIS_TABLE5 = {
 """Table 5 of the thesis: average reward over 50 episodes of 400 steps (it has no training-world row)."""
 
 VARIANTS = {
-    "tuned_smooth02": "the `tuned` TD3 with TD3's default target smoothing (policy noise 0.2, clip 0.5), the "
-                      "preset before this study: `--policy-noise 0.2 --noise-clip 0.5`",
+    "tuned_smooth02": "the `tuned` TD3 with TD3's default target smoothing (policy noise 0.2, clip 0.5), as "
+                      "this study's first tuned runs had it: `--policy-noise 0.2 --noise-clip 0.5`",
     "tuned_delay1": "the `tuned_smooth02` TD3 with the actor updated every step: `--policy-noise 0.2 --noise-clip 0.5 "
                     "--policy-delay 1`",
 }
@@ -156,14 +156,16 @@ def input_shift(actor_path: Path, episodes: int = 5) -> dict[str, float] | None:
     How far a world's observations lie from the training data the actor was normalised on; None
     for an actor without a normaliser.
     """
+    from rsl_rl.modules import EmpiricalNormalization
+
     from envs import OBS_LAYOUT
     from primitives.forward_to_goal.env import make_env
     from primitives.runs import load_actor
 
     normalizer = load_actor(actor_path).normalizer
-    if not hasattr(normalizer, "_mean"):
+    if not isinstance(normalizer, EmpiricalNormalization):
         return None
-    mean, std = normalizer._mean.numpy()[0], normalizer._std.numpy()[0]
+    mean, std = normalizer.mean.numpy(), normalizer.std.numpy()
     lidar = np.r_[OBS_LAYOUT["lidar_hit_fraction"], OBS_LAYOUT["lidar_hit_point"]]
     shift = {}
     for world in WORLDS:
