@@ -166,6 +166,9 @@ class DiffDriveEnv(gym.Env):
         p = self._p
         p.setGravity(0, 0, -9.81)
         p.setTimeStep(TIME_STEP)
+        # restoreState keeps the contact manifolds' order, which earlier episodes shuffle and the solver
+        # follows; sorted pairs make an episode depend on its seed and actions only (exact resume).
+        p.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
         self.car = Racecar(p)
         self.ground = p.loadURDF("plane.urdf")
         self.walls = self._add_walls(self.world.walls)

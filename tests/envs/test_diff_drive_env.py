@@ -62,6 +62,21 @@ def test_same_seed_same_actions_same_trajectory_across_envs_and_resets():
     np.testing.assert_array_equal(rew_a, rew_b)
 
 
+def test_an_episode_does_not_depend_on_how_the_car_drove_in_earlier_episodes():
+    """Tight circles reorder PyBullet's contact manifolds, which ``restoreState`` keeps; a reset must not."""
+    actions = np.random.default_rng(3).uniform(-1, 1, (40, 2))
+    expected = _rollout(_build_env(), actions, seed=7)
+    used = _build_env(terminate_on_collision=False)
+    for seed in (0, 1):
+        for circle in ([1, 1], [1, -1], [-1, 1], [-1, -1], [1, 0], [0.5, 1]):
+            used.reset(seed=seed)
+            for _ in range(60):
+                used.step(circle)
+            observations, rewards = _rollout(used, actions, seed=7)
+            np.testing.assert_array_equal(observations, expected[0], err_msg=f"after seed {seed}, {circle}")
+            np.testing.assert_array_equal(rewards, expected[1])
+
+
 def test_different_seeds_give_different_starts():
     env = _build_env()
     starts = {tuple(np.round(env.reset(seed=s)[0][:8], 6)) for s in range(5)}

@@ -89,8 +89,6 @@ def test_interrupt_keeps_the_last_checkpoint_and_marks_the_run_interrupted(inter
     assert read_metrics(interrupted_run.metrics)["steps"]["step"].max() == step
 
 
-@pytest.mark.xfail(strict=True, reason="known bug: with float32 updates (the presets' default since the tuned preset "
-                   "dropped bfloat16) the first env step after a resume differs; bfloat16 resumes exactly")
 def test_resume_continues_exactly_as_if_never_stopped(straight_run, interrupted_run, tmp_path):
     _assert_resumes_exactly(straight_run, interrupted_run, tmp_path)
 
