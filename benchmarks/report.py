@@ -10,7 +10,8 @@ writes into OUT:
 - ``forward_to_goal.json``: every number in the report, per run.
 
 Transfer results are cached in each run directory (``transfer/transfer.json``) and reused while
-the run's best step and the test settings are unchanged, so rerunning the report is cheap.
+the run's best step, the test settings and the simulator (a digest of a fixed drive through every
+world) are unchanged, so rerunning the report is cheap.
 
     .venv/bin/python benchmarks/report.py [--runs runs/learning-curve] [--out benchmarks/results]
         [--episodes 50] [--jobs 2]
@@ -119,7 +120,25 @@ class BestActor:
             return self.actor(torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1)).numpy()[0]
 
 
-def transfer_job(job: tuple[str, str, int, int]) -> dict:
+def physics_fingerprint() -> str:
+    """A digest of a fixed drive through every world: cached transfer results count only while it is unchanged."""
+    import hashlib
+
+    from primitives.forward_to_goal.env import make_env
+
+    digest = hashlib.sha256()
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (100, 2)).astype(np.float32)
+    for world in WORLDS:
+        env = make_env(world, terminate_on_collision=False)
+        for seed in (0, 1):  # the second episode runs on a used simulator
+            digest.update(env.reset(seed=seed)[0].tobytes())
+            for action in actions:
+                digest.update(env.step(action)[0].tobytes())
+        env.close()
+    return digest.hexdigest()[:16]
+
+
+def transfer_job(job: tuple[str, str, int, int, str]) -> dict:
     """Transfer tests of one run's best actor (or ``"scripted"``); cached in ``<dir>/transfer/``."""
     import torch
 
@@ -128,12 +147,13 @@ def transfer_job(job: tuple[str, str, int, int]) -> dict:
     from primitives import get_spec
 
     torch.set_num_threads(1)  # one small actor per step: more threads only contend with the other job
-    directory, kind, episodes, best_step = job
+    directory, kind, episodes, best_step, physics = job
     cache = Path(directory) / "transfer" / "transfer.json"
     config = TransferConfig(WORLDS, episodes, 0, 400, False, 0)
+    key = {"config": json.loads(json.dumps(asdict(config))), "best_step": best_step, "physics": physics}
     if cache.is_file():
         cached = json.loads(cache.read_text())
-        if cached["config"] == json.loads(json.dumps(asdict(config))) and cached.get("best_step") == best_step:
+        if all(cached.get(k) == v for k, v in key.items()):
             return cached
     if kind == "scripted":
         skill = scripted_skill()
@@ -143,7 +163,7 @@ def transfer_job(job: tuple[str, str, int, int]) -> dict:
                       kind.upper(), spec.initiation, spec.success)
     started = time.perf_counter()
     report = evaluate([skill], config)
-    data = report.to_dict() | {"best_step": best_step, "seconds": time.perf_counter() - started}
+    data = report.to_dict() | {"best_step": best_step, "physics": physics, "seconds": time.perf_counter() - started}
     data.pop("episodes")
     cache.parent.mkdir(parents=True, exist_ok=True)
     cache.write_text(json.dumps(data, indent=1))
@@ -422,8 +442,9 @@ def main() -> None:
                          "train some with benchmarks/learning_curve.py")
     summaries = [summarize_training(d) for d in run_dirs.values()]
     presets = [s for s in summaries if s.preset not in VARIANTS]  # variants are compared in training only
-    jobs = [(str(run_dirs[s.name]), s.algo, args.episodes, s.best_step) for s in presets]
-    jobs.append((str(args.runs / "baseline-scripted"), "scripted", args.episodes, 0))
+    physics = physics_fingerprint()
+    jobs = [(str(run_dirs[s.name]), s.algo, args.episodes, s.best_step, physics) for s in presets]
+    jobs.append((str(args.runs / "baseline-scripted"), "scripted", args.episodes, 0, physics))
     started = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(transfer_job, jobs))
