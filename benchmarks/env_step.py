@@ -55,7 +55,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
-    env = gym.make("DiffDrive/ForwardToGoal-v0")
+    env = gym.make("DiffDrive/ForwardToGoal-v1")
     actions = np.random.default_rng(0).uniform(-1, 1, (args.steps, 2)).astype(np.float32)
     env_rates, raw_rates = [], []
     for _ in range(args.rounds):  # interleaved, so machine noise hits both alike
@@ -64,7 +64,7 @@ def main() -> None:
     env_sps, raw_sps = statistics.median(env_rates), statistics.median(raw_rates)
     print(f"{'':28s}{'steps/s':>10s}")
     print(f"{'raw PyBullet loop':28s}{raw_sps:10.0f}")
-    print(f"{'DiffDrive/ForwardToGoal-v0':28s}{env_sps:10.0f}")
+    print(f"{'DiffDrive/ForwardToGoal-v1':28s}{env_sps:10.0f}")
     overhead = 100 * (raw_sps / env_sps - 1)
     print(f"ratio env/raw = {env_sps / raw_sps:.3f}  (env overhead {overhead:.1f}% of the raw step time)")
 

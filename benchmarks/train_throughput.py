@@ -1,6 +1,6 @@
 """Training throughput: env steps per second of ``primitives train`` beside Stable-Baselines3's TD3.
 
-Both learners run on the same world (``DiffDrive/ForwardToGoal-v0``, 400-step episodes) with the
+Both learners run on the same world (``DiffDrive/ForwardToGoal-v1``, 400-step episodes) with the
 same networks (400/300 actor and twin critics), batch size, learning rates, discount, tau,
 exploration and target noise, policy delay and update schedule (one gradient step per env step
 after the same warm-up), in the same process, in interleaved rounds so that machine noise hits

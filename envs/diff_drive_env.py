@@ -93,7 +93,7 @@ class DiffDriveEnv(gym.Env):
     ```python
     import gymnasium as gym
     import primitives  # registers the DiffDrive/* ids with the forward-to-goal objective
-    env = gym.make("DiffDrive/ForwardToGoal-v0", goal_radius=0.5, lidar_noise_std=0.0)
+    env = gym.make("DiffDrive/ForwardToGoal-v1", goal_radius=0.5, lidar_noise_std=0.0)
     ```
 
     | Parameter          | Type           | Default     | Description                                       |
@@ -108,6 +108,9 @@ class DiffDriveEnv(gym.Env):
     | ``render_mode``    | str or None    | None        | "rgb_array" (TinyRenderer, headless)              |
 
     ## Version History
+    - v1: an episode depends only on its reset seed and actions: v0 let the contact pairs of earlier
+      episodes reorder the solver's work, so a used env and a fresh one drifted apart after the first
+      step (and a resumed training run from an uninterrupted one). Trajectories differ from v0's.
     - v0: initial version.
     """
 

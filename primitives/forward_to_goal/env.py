@@ -11,10 +11,10 @@ MAX_EPISODE_STEPS = 400
 """Episodes are truncated at 400 steps, as in the thesis's tests."""
 
 GYM_IDS: dict[str, str] = {
-    "training": "DiffDrive/ForwardToGoal-v0",
-    "dynamic-goal": "DiffDrive/DynamicGoal-v0",
-    "boundary-free": "DiffDrive/BoundaryFree-v0",
-    "continuous-path": "DiffDrive/ContinuousPath-v0",
+    "training": "DiffDrive/ForwardToGoal-v1",
+    "dynamic-goal": "DiffDrive/DynamicGoal-v1",
+    "boundary-free": "DiffDrive/BoundaryFree-v1",
+    "continuous-path": "DiffDrive/ContinuousPath-v1",
 }
 """World name -> gymnasium id."""
 

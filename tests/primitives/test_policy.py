@@ -152,7 +152,7 @@ def test_huge_but_finite_observation_is_accepted(policy):
 
 def test_exported_policy_drives_the_world_like_the_torch_actor(policy):
     actor = small_trained_actor()
-    env = gym.make("DiffDrive/ForwardToGoal-v0")
+    env = gym.make("DiffDrive/ForwardToGoal-v1")
     obs, _ = env.reset(seed=3)
     start_y, steps = float(obs[1]), 0
     try:
