@@ -84,6 +84,13 @@ class TrainingSummary:
     """Whether some evaluation (without crashing) reached the goal in at least half its episodes."""
 
 
+def final_mean(losses: np.ndarray) -> float:
+    """Mean of the last ``LOSS_WINDOW`` logged losses (NaN before the first update)."""
+    tail = losses[-LOSS_WINDOW:]
+    tail = tail[~np.isnan(tail)]
+    return float(tail.mean()) if len(tail) else float("nan")
+
+
 def summarize_training(run_dir: Path) -> TrainingSummary:
     match = RUN_NAME.match(run_dir.name)
     config = json.loads((run_dir / "config.json").read_text())
@@ -98,8 +105,8 @@ def summarize_training(run_dir: Path) -> TrainingSummary:
         max_avg_reward=float(np.max(episodes["average_reward"])),
         max_episode_reward=float(np.max(episodes["reward"])),
         best_eval_reward=float(evaluations["mean_reward"][best]), best_step=int(evaluations["step"][best]),
-        final_actor_loss=float(np.nanmean(steps["actor_loss"][-LOSS_WINDOW:])),
-        final_critic_loss=float(np.nanmean(steps["critic_loss"][-LOSS_WINDOW:])),
+        final_actor_loss=final_mean(steps["actor_loss"]),
+        final_critic_loss=final_mean(steps["critic_loss"]),
         drove_to_goal=bool(np.any((evaluations["success_rate"] >= 0.5) & (evaluations["collision_rate"] == 0))),
     )
 
@@ -335,8 +342,9 @@ def plot_curves(run_dirs: dict[str, Path], summaries: list[TrainingSummary], pat
             n = min(len(e["step"]) for e in evaluations)
             steps = evaluations[0]["step"][:n]
             curves = np.stack([e["mean_reward"][:n] for e in evaluations])
+            cut = ", cut to the shortest run" if len({len(e["step"]) for e in evaluations}) > 1 else ""
             line = ax.plot(steps, curves.mean(axis=0), marker="o", markersize=2,
-                           label=f"{preset} (mean of {len(runs)} seeds)")[0]
+                           label=f"{preset} (mean of {len(runs)} seeds{cut})")[0]
             if len(runs) > 1:
                 low, high = bootstrap_band(curves, rng)
                 ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2)
