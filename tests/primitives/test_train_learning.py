@@ -19,7 +19,7 @@ MARGIN = 15.0
 
 def _build_config(algo: str, **overrides):
     base = dict(
-        total_steps=3000, learning_starts=500, eval_every=1000, eval_episodes=3, hidden_dims=(64, 64),
+        total_steps=8000, learning_starts=500, eval_every=1000, eval_episodes=3, hidden_dims=(64, 64),
     )
     return resolve_config(
         "forward-to-goal", algo, "tuned", max_episode_steps=100, env_kwargs={"angular_threshold": 1.0},
