@@ -31,6 +31,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from composer.report import markdown_table
+from primitives.learners.loop import AVERAGE_WINDOW
 from primitives.runs.metrics import read_metrics
 
 RUN_NAME = re.compile(r"^(?P<algo>td3|ddpg|ppo)-(?P<preset>[a-z0-9_]+)-s(?P<seed>\d+)$")
@@ -82,6 +83,19 @@ class TrainingSummary:
     final_critic_loss: float
     drove_to_goal: bool
     """Whether some evaluation (without crashing) reached the goal in at least half its episodes."""
+    collided_share: float
+    """Share of the training episodes (exploration noise on) that ended in a collision."""
+
+
+def max_average_reward(rewards: np.ndarray, window: int = AVERAGE_WINDOW) -> float:
+    """Best mean of ``window`` consecutive episodes (the mean of all when the run has fewer).
+
+    ``episodes.csv``'s running ``average_reward`` is not used: over its first episodes it averages
+    fewer than ``window``, so its maximum is often one lucky warm-up episode.
+    """
+    if len(rewards) < window:
+        return float(np.mean(rewards))
+    return float(np.max(np.convolve(rewards, np.ones(window) / window, mode="valid")))
 
 
 def final_mean(losses: np.ndarray) -> float:
@@ -102,12 +116,13 @@ def summarize_training(run_dir: Path) -> TrainingSummary:
         name=run_dir.name, algo=match["algo"], preset=match["preset"], seed=int(match["seed"]),
         state=str(status.get("state")), steps_done=int(steps["step"][-1]) if len(steps["step"]) else 0,
         total_steps=int(config["total_steps"]),
-        max_avg_reward=float(np.max(episodes["average_reward"])),
+        max_avg_reward=max_average_reward(episodes["reward"]),
         max_episode_reward=float(np.max(episodes["reward"])),
         best_eval_reward=float(evaluations["mean_reward"][best]), best_step=int(evaluations["step"][best]),
         final_actor_loss=final_mean(steps["actor_loss"]),
         final_critic_loss=final_mean(steps["critic_loss"]),
         drove_to_goal=bool(np.any((evaluations["success_rate"] >= 0.5) & (evaluations["collision_rate"] == 0))),
+        collided_share=float(np.mean(episodes["collided"])),
     )
 
 
@@ -254,7 +269,7 @@ def table4(summaries: list[TrainingSummary]) -> str:
     headers = ["Algorithm", "Preset", "Seeds", "Steps per run", "Max avg reward: thesis", "ours",
                "Max episode reward: thesis", "ours", "Best evaluation reward", "Steps to best model: thesis", "ours",
                "Final actor loss: thesis", "ours", "Final critic loss: thesis", "ours",
-               "Runs that learnt to reach the goal"]
+               "Training episodes that collided", "Runs that learnt to reach the goal"]
     rows = []
     for (algo, preset), runs in groups(summaries).items():
         thesis = THESIS_TABLE4.get(algo, {})
@@ -267,6 +282,7 @@ def table4(summaries: list[TrainingSummary]) -> str:
             str(thesis.get("best_step", "-")), spread([s.best_step for s in runs], 0),
             str(thesis.get("actor_loss", "-")), spread([s.final_actor_loss for s in runs], 2),
             str(thesis.get("critic_loss", "-")), spread([s.final_critic_loss for s in runs], 3),
+            f"{100 * np.mean([s.collided_share for s in runs]):.0f}%",
             f"{sum(s.drove_to_goal for s in runs)} of {len(runs)}",
         ])
     return markdown_table(headers, rows)
@@ -344,12 +360,13 @@ def plot_curves(run_dirs: dict[str, Path], summaries: list[TrainingSummary], pat
             curves = np.stack([e["mean_reward"][:n] for e in evaluations])
             cut = ", cut to the shortest run" if len({len(e["step"]) for e in evaluations}) > 1 else ""
             line = ax.plot(steps, curves.mean(axis=0), marker="o", markersize=2,
-                           label=f"{preset} (mean of {len(runs)} seeds{cut})")[0]
+                           label=f"{preset} (mean of {len(runs)} seed{'s' if len(runs) > 1 else ''}{cut})")[0]
             if len(runs) > 1:
                 low, high = bootstrap_band(curves, rng)
                 ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2)
-        ax.axhline(THESIS_TABLE4["td3"]["max_episode_reward"], color="k", linestyle="--", linewidth=1,
-                   label="thesis TD3 best (235.27)")
+        if algo in THESIS_TABLE4:
+            best = THESIS_TABLE4[algo]["max_episode_reward"]
+            ax.axhline(best, color="k", linestyle="--", linewidth=1, label=f"thesis's max episode reward ({best})")
         ax.axhline(160, color="grey", linestyle=":", linewidth=1, label="standing still (~160)")
         ax.set_title(f"{algo.upper()}: evaluation reward (10 episodes of 400 steps)")
         ax.set_xlabel("environment step")
@@ -359,17 +376,31 @@ def plot_curves(run_dirs: dict[str, Path], summaries: list[TrainingSummary], pat
     fig.savefig(path, dpi=90)
 
 
-def claim(text: str, holds: bool, evidence: str) -> str:
-    return f"- {text}: **{'holds' if holds else 'does not hold'}** ({evidence})."
+def claim(text: str, holds: bool | None, evidence: str) -> str:
+    """One verdict line; ``holds=None`` when the runs cannot decide the claim."""
+    outcome = {True: "holds", False: "does not hold", None: "cannot be decided"}[holds]
+    return f"- {text}: **{outcome}** ({evidence})."
+
+
+def greater(a: list[float], b: list[float]) -> bool | None:
+    """Whether ``a``'s mean exceeds ``b``'s by more than twice the standard error of the difference.
+
+    False when ``b``'s exceeds ``a``'s that way, None when the difference lies within the spread over
+    seeds. With a single seed on either side there is no spread, and the means decide.
+    """
+    difference = float(np.mean(a) - np.mean(b))
+    if len(a) < 2 or len(b) < 2:
+        return difference > 0
+    error = float(np.sqrt(np.var(a, ddof=1) / len(a) + np.var(b, ddof=1) / len(b)))
+    if abs(difference) <= 2 * error:
+        return None
+    return difference > 0
 
 
 def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
     by = groups(summaries)
     lines = []
-
-    def mean_of(algo: str, preset: str, key: str) -> float | None:
-        runs = by.get((algo, preset))
-        return float(np.mean([getattr(s, key) for s in runs])) if runs else None
+    within = "within the spread over seeds"
 
     def transfer_mean(algo: str, preset: str, world: str, key: str = "average_reward") -> float | None:
         runs = by.get((algo, preset))
@@ -377,21 +408,32 @@ def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseli
 
     for preset in ("thesis", "tuned"):
         td3, ddpg = by.get(("td3", preset)), by.get(("ddpg", preset))
-        if td3 and ddpg:
-            td3_rate, ddpg_rate = (sum(s.drove_to_goal for s in runs) / len(runs) for runs in (td3, ddpg))
-            lines.append(claim(f"TD3 learns to reach the goal at least as reliably as DDPG ({preset} preset)",
-                               td3_rate >= ddpg_rate,
-                               f"{sum(s.drove_to_goal for s in td3)} of {len(td3)} TD3 runs against "
-                               f"{sum(s.drove_to_goal for s in ddpg)} of {len(ddpg)} DDPG runs"))
-        td3, ddpg = mean_of("td3", preset, "max_avg_reward"), mean_of("ddpg", preset, "max_avg_reward")
-        if td3 is not None and ddpg is not None:
-            lines.append(claim(f"TD3 trains to a higher max average reward than DDPG ({preset} preset)", td3 > ddpg,
-                               f"{td3:.1f} against {ddpg:.1f}"))
-        unseen = [(w, transfer_mean("td3", preset, w), transfer_mean("ddpg", preset, w)) for w in WORLDS[1:]]
-        if all(t is not None and d is not None for _, t, d in unseen):
-            lines.append(claim(f"TD3 beats DDPG in every unseen world ({preset} preset)",
-                               all(t > d for _, t, d in unseen),
-                               ", ".join(f"{w} {t:.1f} against {d:.1f}" for w, t, d in unseen)))
+        if not (td3 and ddpg):
+            continue
+        td3_rate, ddpg_rate = (sum(s.drove_to_goal for s in runs) / len(runs) for runs in (td3, ddpg))
+        evidence = (f"{sum(s.drove_to_goal for s in td3)} of {len(td3)} TD3 runs against "
+                    f"{sum(s.drove_to_goal for s in ddpg)} of {len(ddpg)} DDPG runs")
+        if td3_rate == ddpg_rate == 0:
+            evidence += ": neither learnt it"
+        lines.append(claim(f"TD3 learns to reach the goal at least as reliably as DDPG ({preset} preset)",
+                           None if td3_rate == ddpg_rate == 0 else td3_rate >= ddpg_rate, evidence))
+
+        td3_avg, ddpg_avg = [s.max_avg_reward for s in td3], [s.max_avg_reward for s in ddpg]
+        higher = greater(td3_avg, ddpg_avg)
+        lines.append(claim(f"TD3 trains to a higher max average reward than DDPG ({preset} preset)", higher,
+                           f"{np.mean(td3_avg):.1f} against {np.mean(ddpg_avg):.1f}"
+                           + (f", {within}" if higher is None else "")))
+
+        per_world = []
+        for world in WORLDS[1:]:
+            td3_w, ddpg_w = ([world_rows(transfers[s.name])[world]["average_reward"] for s in runs]
+                             for runs in (td3, ddpg))
+            per_world.append((world, np.mean(td3_w), np.mean(ddpg_w), greater(td3_w, ddpg_w)))
+        beats = (False if any(g is False for *_, g in per_world)
+                 else True if all(g for *_, g in per_world) else None)
+        lines.append(claim(f"TD3 beats DDPG in every unseen world ({preset} preset)", beats,
+                           "; ".join(f"{w} {t:.1f} against {d:.1f}" + (f", {within}" if g is None else "")
+                                     for w, t, d, g in per_world)))
     for preset in ("thesis", "tuned"):
         rewards = [transfer_mean("td3", preset, w) for w in WORLDS[1:]]
         success = [transfer_mean("td3", preset, w, "success_rate") for w in WORLDS[1:]]
@@ -431,6 +473,11 @@ Why the figures differ from the thesis's:
   lidar inputs several standard deviations outside their normaliser's statistics (the shift
   table above). Seeds that learnt to stand still score about 160 and never crash, which is why a
   TD3 mean can exceed a DDPG mean while reaching the goal less often.
+- **Training rewards.** Table 4's max avg and max episode rewards come from the training episodes,
+  with exploration noise on. The `tuned` preset's correlated noise ends most of them in a wall
+  (table 4's collision column), so its training figures lie far below its evaluations; the
+  thesis's training figures are close to its evaluations, which suggests far less effective
+  noise than ours.
 - **Seeds.** The thesis reports one run per algorithm; we report the mean and spread over seeds.
 """
 
@@ -476,11 +523,12 @@ def main() -> None:
         "preset's best actors; success: share of episodes that came within 0.5 m of the goal).",
         summary_table(presets, transfers, baseline),
         "## Table 4: training",
-        "Ours: mean ± std over seeds. *Max avg reward* is the best mean of 100 consecutive training episodes, "
-        "*max episode reward* the best training episode, *best evaluation reward* the best mean over 10 "
-        "deterministic evaluation episodes (the saved model), *steps to best model* its step; final losses are "
-        f"means over the last {LOSS_WINDOW} update steps. A run *learnt to reach the goal* if some evaluation "
-        "reached it in at least half its episodes without a collision.",
+        f"Ours: mean ± std over seeds. *Max avg reward* is the best mean of {AVERAGE_WINDOW} consecutive training "
+        "episodes (exploration noise on), *max episode reward* the best training episode, *best evaluation reward* "
+        "the best mean over 10 deterministic evaluation episodes (the saved model), *steps to best model* its "
+        f"step; final losses are means over the last {LOSS_WINDOW} update steps; *training episodes that "
+        "collided* is the share of training episodes a collision ended (mean over seeds). A run *learnt to reach "
+        "the goal* if some evaluation reached it in at least half its episodes without a collision.",
         table4(summaries),
         variant_notes(summaries),
         "## Table 5: transfer tests",
@@ -500,6 +548,9 @@ def main() -> None:
         "## Learning curves",
         "![evaluation reward against steps](learning_curves.png)",
         "## Verdict on the thesis's claims",
+        "A comparison of TD3 with DDPG is decided only where their means over seeds differ by more than twice "
+        "the standard error of the difference; otherwise, or where no run of either learnt it, the claim "
+        "*cannot be decided*.",
         verdict(presets, transfers, baseline),
         WHY,
     ])
