@@ -476,8 +476,7 @@ Why the figures differ from the thesis's:
 - **Training rewards.** Table 4's max avg and max episode rewards come from the training episodes,
   with exploration noise on. The `tuned` preset's correlated noise ends most of them in a wall
   (table 4's collision column), so its training figures lie far below its evaluations; the
-  thesis's training figures are close to its evaluations, which suggests far less effective
-  noise than ours.
+  thesis's training figures lie close to its table 5.
 - **Seeds.** The thesis reports one run per algorithm; we report the mean and spread over seeds.
 """
 
