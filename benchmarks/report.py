@@ -221,12 +221,16 @@ def input_shift(actor_path: Path, episodes: int = 5) -> dict[str, float] | None:
 
 
 def shift_table(run_dirs: dict[str, Path], shipped: list[str]) -> str:
-    rows = []
+    rows, raw = [], []
     for name in shipped:
         shift = input_shift(run_dirs[name] / "best" / "actor.pt")
-        if shift is not None:
+        if shift is None:
+            raw.append(name)
+        else:
             rows.append([name] + [f"{shift[w]:.1f}" for w in WORLDS])
-    return markdown_table(["Actor", *WORLDS], rows) if rows else "No actor has an observation normaliser."
+    table = markdown_table(["Actor", *WORLDS], rows) if rows else "No shipped actor has an observation normaliser."
+    return table + (f"\n\nWithout a normaliser (raw observations, as the thesis preset trains): {', '.join(raw)}."
+                    if raw else "")
 
 
 def shipped_primitives(run_dirs: dict[str, Path]) -> list[tuple[str, dict]]:
@@ -463,16 +467,22 @@ Why the figures differ from the thesis's:
   scripted controller shows what a direct drive earns on our scale.
 - **World geometry.** The thesis gives the corridor and goal only as pictures; ours is a 2 m wide
   corridor with the goal 4-5 m ahead. A closer goal or a wider corridor changes every figure.
-- **Learning rate.** Table 4's TD3 learns with 1e-6 for actor and critic; with that rate and with
-  table 4's DDPG rates our runs never learnt to reach the goal (table 4's last column). The
-  `tuned` preset (3e-4, observation normalisation, correlated exploration noise, gamma 0.995,
-  64x64 networks) is what learns to drive, and DDPG does so more reliably than TD3 here.
-- **Transfer.** The learned actors stop because the training world's front wall comes close; in
+- **Learning rate.** Table 4's TD3 learns with 1e-6 for actor and critic; with that rate our TD3
+  runs settle on standing still or on crashing into the front wall, and the one that reached the
+  goal without a collision in an evaluation scored below standing still there. Table 4's DDPG
+  rates (1e-4/1e-2) learn faster and less steadily: some seeds drive to the goal and stop, others
+  crash or never improve. The `tuned` preset (3e-4, observation normalisation, correlated
+  exploration noise, gamma 0.995, 64x64 networks) learns to drive more reliably, DDPG more so than
+  TD3.
+- **Transfer.** Most learned actors stop because the training world's front wall comes close; in
   the dynamic-goal and continuous-path worlds there is no such wall near the goal and they drive
-  on into a side wall, and in the boundary-free world no ray hits anything, which puts their
-  lidar inputs several standard deviations outside their normaliser's statistics (the shift
-  table above). Seeds that learnt to stand still score about 160 and never crash, which is why a
-  TD3 mean can exceed a DDPG mean while reaching the goal less often.
+  on into a side wall. In the boundary-free world no ray hits anything, which puts the tuned
+  actors' lidar inputs several standard deviations outside their normaliser's statistics (the
+  shift table above), and none of them reaches the goal there. The thesis preset feeds raw
+  observations; its best DDPG actor (ddpg-thesis-s3, shipped) reaches the goal in every world,
+  and crashes after it where no wall stops it (the per-run figures are in the JSON). Seeds that
+  learnt to stand still score about 160 and never crash, which is why a TD3 mean can exceed a
+  DDPG mean while reaching the goal less often.
 - **Training rewards.** Table 4's max avg and max episode rewards come from the training episodes,
   with exploration noise on. The `tuned` preset's correlated noise ends most of them in a wall
   (table 4's collision column), so its training figures lie far below its evaluations; the
@@ -539,7 +549,7 @@ def main() -> None:
         table5(presets, transfers, baseline),
         "## Shipped primitives",
         "The versions committed in `exports/` (the best actor of a run each; `primitives show REF` prints the "
-        "manifest). The learned actors normalise their inputs with running statistics of the training world; "
+        "manifest). The tuned preset's actors normalise their inputs with running statistics of the training world; "
         "the table below gives how far each world's first observations lie from them (mean |z-score| of the "
         "400 lidar inputs over the first observation of 5 episodes):",
         shipped_table(shipped),
