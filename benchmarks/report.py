@@ -417,10 +417,10 @@ def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseli
         td3_rate, ddpg_rate = (sum(s.drove_to_goal for s in runs) / len(runs) for runs in (td3, ddpg))
         evidence = (f"{sum(s.drove_to_goal for s in td3)} of {len(td3)} TD3 runs against "
                     f"{sum(s.drove_to_goal for s in ddpg)} of {len(ddpg)} DDPG runs")
-        if td3_rate == ddpg_rate == 0:
-            evidence += ": neither learnt it"
+        neither = td3_rate == ddpg_rate == 0
         lines.append(claim(f"TD3 learns to reach the goal at least as reliably as DDPG ({preset} preset)",
-                           None if td3_rate == ddpg_rate == 0 else td3_rate >= ddpg_rate, evidence))
+                           None if neither else td3_rate >= ddpg_rate,
+                           evidence + (": neither learnt it" if neither else "")))
 
         td3_avg, ddpg_avg = [s.max_avg_reward for s in td3], [s.max_avg_reward for s in ddpg]
         higher = greater(td3_avg, ddpg_avg)
