@@ -406,9 +406,12 @@ def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseli
     lines = []
     within = "within the spread over seeds"
 
+    def transfer_values(algo: str, preset: str, world: str, key: str = "average_reward") -> list[float]:
+        return [world_rows(transfers[s.name])[world][key] for s in by.get((algo, preset), [])]
+
     def transfer_mean(algo: str, preset: str, world: str, key: str = "average_reward") -> float | None:
-        runs = by.get((algo, preset))
-        return float(np.mean([world_rows(transfers[s.name])[world][key] for s in runs])) if runs else None
+        values = transfer_values(algo, preset, world, key)
+        return float(np.mean(values)) if values else None
 
     for preset in ("thesis", "tuned"):
         td3, ddpg = by.get(("td3", preset)), by.get(("ddpg", preset))
@@ -430,8 +433,7 @@ def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseli
 
         per_world = []
         for world in WORLDS[1:]:
-            td3_w, ddpg_w = ([world_rows(transfers[s.name])[world]["average_reward"] for s in runs]
-                             for runs in (td3, ddpg))
+            td3_w, ddpg_w = transfer_values("td3", preset, world), transfer_values("ddpg", preset, world)
             per_world.append((world, np.mean(td3_w), np.mean(ddpg_w), greater(td3_w, ddpg_w)))
         beats = (False if any(g is False for *_, g in per_world)
                  else True if all(g for *_, g in per_world) else None)
