@@ -7,14 +7,19 @@ writes into OUT:
 - ``forward_to_goal.md``: table 4 (training) and table 5 (transfer) with the thesis's figures beside
   ours (mean ± std over seeds), success and collision rates, and the verdict on the thesis's claims;
 - ``learning_curves.png``: evaluation reward against steps, mean and 95% bootstrap band over seeds;
-- ``forward_to_goal.json``: every number in the report, per run.
+- ``forward_to_goal.json``: every number in the report, per run, evaluation curves included.
 
 Transfer results are cached in each run directory (``transfer/transfer.json``) and reused while
 the run's best step, the test settings and the simulator (a digest of a fixed drive through every
 world) are unchanged, so rerunning the report is cheap.
 
+Run directories hold checkpoints and replay buffers and do not outlive the machine they trained
+on; the JSON is committed. So the previous JSON (``--archive``) is read first: a run found there
+whose directory is gone keeps its archived figures (its transfer results while they are still
+valid), and a finished run directory replaces its archived record.
+
     .venv/bin/python benchmarks/report.py [--runs runs/learning-curve] [--out benchmarks/results]
-        [--episodes 50] [--jobs 2]
+        [--archive OUT/forward_to_goal.json] [--episodes 50] [--jobs 2]
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ import json
 import re
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -126,6 +131,66 @@ def summarize_training(run_dir: Path) -> TrainingSummary:
     )
 
 
+CURVE_COLUMNS = ("step", "mean_reward", "success_rate", "collision_rate")
+"""The evaluation columns kept per run: its learning curve."""
+
+
+def read_curve(run_dir: Path) -> dict[str, list[float]]:
+    evaluations = read_metrics(run_dir / "metrics")["evaluations"]
+    return {column: evaluations[column].tolist() for column in CURVE_COLUMNS}
+
+
+@dataclass
+class Archive:
+    """An earlier report's per-run numbers (its JSON), standing in for run directories that are gone."""
+
+    summaries: dict[str, TrainingSummary] = field(default_factory=dict)
+    curves: dict[str, dict[str, list[float]]] = field(default_factory=dict)
+    transfers: dict[str, dict] = field(default_factory=dict)
+    baseline: dict | None = None
+    shifts: dict[str, dict[str, float] | None] = field(default_factory=dict)
+
+    @classmethod
+    def load(cls, path: Path | None) -> Archive:
+        """The archive in ``path``; empty when there is none yet."""
+        if path is None or not path.is_file():
+            return cls()
+        try:
+            data = json.loads(path.read_text())
+            return cls(summaries={entry["name"]: TrainingSummary(**entry) for entry in data["training"]},
+                       curves=data.get("curves", {}), transfers=data["transfer"], baseline=data.get("baseline"),
+                       shifts=data.get("shift", {}))
+        except (ValueError, KeyError, TypeError) as error:
+            raise SystemExit(f"cannot read the archive {path} ({error!r}): expected the JSON an earlier report "
+                             "wrote; pass --archive none to build the report from the run directories alone") from None
+
+
+@dataclass
+class Runs:
+    """The runs a report counts: finished run directories, and the archived runs none of them replaces."""
+
+    summaries: list[TrainingSummary]
+    directories: dict[str, Path]
+    """The finished runs whose directory is here (their actors can be tested)."""
+    curves: dict[str, dict[str, list[float]]]
+    """Learning curves of the runs that have one (a directory, or an archived curve)."""
+    in_progress: list[str]
+    """Run directories still training, described; they count only once finished."""
+
+
+def gather_runs(run_dirs: dict[str, Path], archive: Archive) -> Runs:
+    summaries, curves = dict(archive.summaries), dict(archive.curves)
+    directories, in_progress = {}, []
+    for name, directory in run_dirs.items():
+        summary = summarize_training(directory)
+        if summary.state != "finished":  # a run in progress would count a half-trained actor
+            in_progress.append(f"{name} ({summary.state} at step {summary.steps_done} of {summary.total_steps})")
+            continue
+        summaries[name], curves[name], directories[name] = summary, read_curve(directory), directory
+    return Runs([summaries[name] for name in sorted(summaries)], directories,
+                {name: curves[name] for name in sorted(summaries) if name in curves}, in_progress)
+
+
 class BestActor:
     """A run's ``best/actor.pt`` as a composer policy (the export of it matches within 1e-5)."""
 
@@ -160,23 +225,36 @@ def physics_fingerprint() -> str:
     return digest.hexdigest()[:16]
 
 
+def transfer_config(episodes: int):
+    from composer.transfer import TransferConfig
+
+    return TransferConfig(WORLDS, episodes, 0, 400, False, 0)
+
+
+def transfer_key(episodes: int, best_step: int, physics: str) -> dict:
+    """What a stored transfer result must match to stand for a new test of the same actor."""
+    return {"config": json.loads(json.dumps(asdict(transfer_config(episodes)))), "best_step": best_step,
+            "physics": physics}
+
+
+def still_valid(result: dict | None, key: dict) -> bool:
+    return result is not None and all(result.get(k) == v for k, v in key.items())
+
+
 def transfer_job(job: tuple[str, str, int, int, str]) -> dict:
     """Transfer tests of one run's best actor (or ``"scripted"``); cached in ``<dir>/transfer/``."""
     import torch
 
     from composer.skill import Skill, scripted_skill
-    from composer.transfer import TransferConfig, evaluate
+    from composer.transfer import evaluate
     from primitives import get_spec
 
     torch.set_num_threads(1)  # one small actor per step: more threads only contend with the other job
     directory, kind, episodes, best_step, physics = job
     cache = Path(directory) / "transfer" / "transfer.json"
-    config = TransferConfig(WORLDS, episodes, 0, 400, False, 0)
-    key = {"config": json.loads(json.dumps(asdict(config))), "best_step": best_step, "physics": physics}
-    if cache.is_file():
-        cached = json.loads(cache.read_text())
-        if all(cached.get(k) == v for k, v in key.items()):
-            return cached
+    key = transfer_key(episodes, best_step, physics)
+    if cache.is_file() and still_valid(cached := json.loads(cache.read_text()), key):
+        return cached
     if kind == "scripted":
         skill = scripted_skill()
     else:
@@ -184,12 +262,41 @@ def transfer_job(job: tuple[str, str, int, int, str]) -> dict:
         skill = Skill("forward-to-goal", Path(directory).name, BestActor(Path(directory) / "best" / "actor.pt"),
                       kind.upper(), spec.initiation, spec.success)
     started = time.perf_counter()
-    report = evaluate([skill], config)
+    report = evaluate([skill], transfer_config(episodes))
     data = report.to_dict() | {"best_step": best_step, "physics": physics, "seconds": time.perf_counter() - started}
     data.pop("episodes")
     cache.parent.mkdir(parents=True, exist_ok=True)
     cache.write_text(json.dumps(data, indent=1))
     return data
+
+
+def transfer_results(presets: list[TrainingSummary], runs: Runs, archive: Archive, runs_root: Path, episodes: int,
+                     workers: int) -> tuple[dict[str, dict], dict, list[str]]:
+    """Transfer results of each run and of the scripted baseline: ``(per run, baseline, untested runs)``.
+
+    A run whose directory is here is tested (or its directory's cache reused); one whose directory is
+    gone keeps its archived result while that still matches the simulator and the test settings, and
+    is untested otherwise.
+    """
+    physics = physics_fingerprint()
+    transfers, jobs, untested = {}, [], []
+    for s in presets:
+        if s.name in runs.directories:
+            jobs.append((str(runs.directories[s.name]), s.algo, episodes, s.best_step, physics))
+        elif still_valid(archive.transfers.get(s.name), transfer_key(episodes, s.best_step, physics)):
+            transfers[s.name] = archive.transfers[s.name]
+        else:
+            untested.append(s.name)
+    archived = len(transfers)
+    baseline = archive.baseline if still_valid(archive.baseline, transfer_key(episodes, 0, physics)) else None
+    baseline_job = [] if baseline else [(str(runs_root / "baseline-scripted"), "scripted", episodes, 0, physics)]
+    started = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        results = list(pool.map(transfer_job, jobs + baseline_job))
+    transfers |= {Path(job[0]).name: result for job, result in zip(jobs, results[:len(jobs)], strict=True)}
+    print(f"transfer tests: {time.perf_counter() - started:.0f} s for {len(jobs + baseline_job)} agents (cached "
+          f"results reused); {archived} runs' results taken from the archive")
+    return transfers, baseline or results[-1], untested
 
 
 def input_shift(actor_path: Path, episodes: int = 5) -> dict[str, float] | None:
@@ -220,27 +327,28 @@ def input_shift(actor_path: Path, episodes: int = 5) -> dict[str, float] | None:
     return shift
 
 
-def shift_table(run_dirs: dict[str, Path], shipped: list[str]) -> str:
+def shift_table(shifts: dict[str, dict[str, float] | None], shipped: list[str]) -> str:
+    """``shifts``: ``input_shift`` of each shipped run (None: no normaliser; missing: not known)."""
     rows, raw = [], []
     for name in shipped:
-        shift = input_shift(run_dirs[name] / "best" / "actor.pt")
-        if shift is None:
+        if name not in shifts:
+            rows.append([name] + ["unknown: no run directory, nothing archived"] * len(WORLDS))
+        elif shifts[name] is None:
             raw.append(name)
         else:
-            rows.append([name] + [f"{shift[w]:.1f}" for w in WORLDS])
+            rows.append([name] + [f"{shifts[name][w]:.1f}" for w in WORLDS])
     table = markdown_table(["Actor", *WORLDS], rows) if rows else "No shipped actor has an observation normaliser."
     return table + (f"\n\nWithout a normaliser (raw observations, as the thesis preset trains): {', '.join(raw)}."
                     if raw else "")
 
 
-def shipped_primitives(run_dirs: dict[str, Path]) -> list[tuple[str, dict]]:
-    """``(ref, index entry)`` of every version in the project's ``exports/`` made from one of these runs."""
+def shipped_primitives(names: set[str]) -> list[tuple[str, dict]]:
+    """``(ref, index entry)`` of every version in the project's ``exports/`` made from a run of these names."""
     from primitives.export import ArtifactStore
 
     store = ArtifactStore(Path(__file__).resolve().parents[1] / "exports")
-    ours = {d.resolve() for d in run_dirs.values()}
     return [(f"{name}@{version}", entry) for name, versions in store.index().items()
-            for version, entry in sorted(versions.items()) if Path(entry["source_run"]).resolve() in ours]
+            for version, entry in sorted(versions.items()) if Path(entry["source_run"]).name in names]
 
 
 def shipped_table(shipped: list[tuple[str, dict]]) -> str:
@@ -349,24 +457,28 @@ def bootstrap_band(curves: np.ndarray, rng: np.random.Generator, draws: int = 2_
     return np.percentile(means, 2.5, axis=0), np.percentile(means, 97.5, axis=0)
 
 
-def plot_curves(run_dirs: dict[str, Path], summaries: list[TrainingSummary], path: Path) -> None:
+def plot_curves(curves: dict[str, dict[str, list[float]]], summaries: list[TrainingSummary], path: Path) -> None:
+    """Per algorithm, each preset's mean curve over the seeds that have one (``curves``), with its band."""
     rng = np.random.default_rng(0)
     algos = sorted({s.algo for s in summaries}, key=ALGOS.index)
     fig = Figure(figsize=(6 * len(algos), 4.5), layout="constrained")
     axes = fig.subplots(1, len(algos), sharey=True, squeeze=False)[0]
     for ax, algo in zip(axes, algos, strict=True):
         for (a, preset), runs in groups(summaries).items():
-            if a != algo:
+            drawn = [curves[s.name] for s in runs if s.name in curves]
+            if a != algo or not drawn:
                 continue
-            evaluations = [read_metrics(run_dirs[s.name] / "metrics")["evaluations"] for s in runs]
-            n = min(len(e["step"]) for e in evaluations)
-            steps = evaluations[0]["step"][:n]
-            curves = np.stack([e["mean_reward"][:n] for e in evaluations])
-            cut = ", cut to the shortest run" if len({len(e["step"]) for e in evaluations}) > 1 else ""
-            line = ax.plot(steps, curves.mean(axis=0), marker="o", markersize=2,
-                           label=f"{preset} (mean of {len(runs)} seed{'s' if len(runs) > 1 else ''}{cut})")[0]
-            if len(runs) > 1:
-                low, high = bootstrap_band(curves, rng)
+            n = min(len(c["step"]) for c in drawn)
+            steps = np.asarray(drawn[0]["step"][:n])
+            rewards = np.stack([c["mean_reward"][:n] for c in drawn])
+            seeds = f"{len(drawn)} seed{'s' if len(drawn) > 1 else ''}"
+            if len(drawn) < len(runs):
+                seeds += f" of {len(runs)}"
+            cut = ", cut to the shortest run" if len({len(c["step"]) for c in drawn}) > 1 else ""
+            line = ax.plot(steps, rewards.mean(axis=0), marker="o", markersize=2,
+                           label=f"{preset} (mean of {seeds}{cut})")[0]
+            if len(drawn) > 1:
+                low, high = bootstrap_band(rewards, rng)
                 ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2)
         if algo in THESIS_TABLE4:
             best = THESIS_TABLE4[algo]["max_episode_reward"]
@@ -378,6 +490,23 @@ def plot_curves(run_dirs: dict[str, Path], summaries: list[TrainingSummary], pat
         ax.legend(loc="lower right", fontsize=8)
     axes[0].set_ylabel("episode reward (band: 95% bootstrap CI of the mean)")
     fig.savefig(path, dpi=90)
+
+
+EARLIER_FIGURE = "learning_curves_2026-12-15.png"
+"""This script's figure of 2026-12-15 (commit d651b8c), drawn from run directories since lost, before the
+report archived curves: TD3 thesis seeds 0-4, DDPG thesis seeds 1-4, TD3 and DDPG tuned seeds 0-4 and the
+TD3 variants."""
+
+
+def curves_note(summaries: list[TrainingSummary], curves: dict[str, dict], out: Path) -> str:
+    """Which runs the figure lacks because their curves were never archived, and where they are drawn."""
+    missing = [s.name for s in summaries if s.name not in curves]
+    if not missing:
+        return f"Every run's curve is drawn ({len(summaries)} runs)."
+    earlier = (f" [`{EARLIER_FIGURE}`]({EARLIER_FIGURE}) is the figure this script drew from those run directories "
+               f"on 2026-12-15, before it archived curves." if (out / EARLIER_FIGURE).is_file() else "")
+    return (f"Not drawn, because their run directories were lost before the report archived curves (their "
+            f"tables' figures are archived): {', '.join(missing)}." + earlier)
 
 
 def claim(text: str, holds: bool | None, evidence: str) -> str:
@@ -497,42 +626,46 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--runs", type=Path, default=Path("runs/learning-curve"))
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
+    parser.add_argument("--archive", default=None,
+                        help="an earlier report's JSON to take runs without a directory from "
+                             "(default: OUT/forward_to_goal.json; 'none': the run directories alone)")
     parser.add_argument("--episodes", type=int, default=50, help="transfer-test episodes per world (thesis: 50)")
     parser.add_argument("--jobs", type=int, default=2, help="transfer tests in parallel")
     args = parser.parse_args()
 
+    archive_path = None if args.archive == "none" else Path(args.archive or args.out / "forward_to_goal.json")
+    archive = Archive.load(archive_path)
     run_dirs = {d.name: d for d in sorted(args.runs.iterdir())
-                if RUN_NAME.match(d.name) and (d / "best" / "actor.pt").is_file()}
-    if not run_dirs:
-        raise SystemExit(f"no runs named ALGO-PRESET-sSEED with a best actor in {args.runs}; "
-                         "train some with benchmarks/learning_curve.py")
-    every = [summarize_training(d) for d in run_dirs.values()]
-    summaries = [s for s in every if s.state == "finished"]  # a run in progress would count a half-trained actor
-    in_progress = [f"{s.name} ({s.state} at step {s.steps_done} of {s.total_steps})"
-                   for s in every if s.state != "finished"]
+                if RUN_NAME.match(d.name) and (d / "best" / "actor.pt").is_file()} if args.runs.is_dir() else {}
+    runs = gather_runs(run_dirs, archive)
+    if not runs.summaries:
+        raise SystemExit(f"no finished runs named ALGO-PRESET-sSEED with a best actor in {args.runs}, and none "
+                         f"archived in {archive_path}; train some with benchmarks/learning_curve.py")
+    summaries = runs.summaries
     presets = [s for s in summaries if s.preset not in VARIANTS]  # variants are compared in training only
-    physics = physics_fingerprint()
-    jobs = [(str(run_dirs[s.name]), s.algo, args.episodes, s.best_step, physics) for s in presets]
-    jobs.append((str(args.runs / "baseline-scripted"), "scripted", args.episodes, 0, physics))
-    started = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(transfer_job, jobs))
-    *run_results, baseline = results
-    transfers = {s.name: r for s, r in zip(presets, run_results, strict=True)}
-    print(f"transfer tests: {time.perf_counter() - started:.0f} s (cached results reused)")
 
-    shipped = shipped_primitives(run_dirs)
+    transfers, baseline, untested = transfer_results(presets, runs, archive, args.runs, args.episodes, args.jobs)
+    tested = [s for s in presets if s.name in transfers]
+
+    shipped = shipped_primitives({s.name for s in summaries})
+    shipped_runs = [Path(e["source_run"]).name for _, e in shipped]
+    shifts = {name: archive.shifts[name] for name in shipped_runs if name in archive.shifts}
+    shifts |= {name: input_shift(runs.directories[name] / "best" / "actor.pt")
+               for name in shipped_runs if name in runs.directories}
     args.out.mkdir(parents=True, exist_ok=True)
-    plot_curves(run_dirs, summaries, args.out / "learning_curves.png")
+    plot_curves(runs.curves, summaries, args.out / "learning_curves.png")
     report = "\n\n".join([
         "# Forward-to-goal: the thesis's tables 4 and 5 rebuilt",
         f"Generated by `benchmarks/report.py --runs {args.runs} --episodes {args.episodes}` from the run "
-        f"directories of `benchmarks/learning_curve.py`. Runs: {', '.join(s.name for s in summaries)}."
-        + (f" In progress, not in the tables: {', '.join(in_progress)}." if in_progress else ""),
+        f"directories of `benchmarks/learning_curve.py` and, for runs whose directory is gone, the figures this "
+        f"report archived in `forward_to_goal.json`. Runs: {', '.join(s.name for s in summaries)}."
+        + (f" In progress, not in the tables: {', '.join(runs.in_progress)}." if runs.in_progress else "")
+        + (f" Not in table 5: {', '.join(untested)} (the archived transfer results no longer match the simulator "
+           "or the test settings, and the run directory with the actor is gone)." if untested else ""),
         "## Summary",
         "Average reward per 400-step episode in the transfer tests (ours: mean ± std over seeds of the tuned "
         "preset's best actors; success: share of episodes that came within 0.5 m of the goal).",
-        summary_table(presets, transfers, baseline),
+        summary_table(tested, transfers, baseline),
         "## Table 4: training",
         f"Ours: mean ± std over seeds. *Max avg reward* is the best mean of {AVERAGE_WINDOW} consecutive training "
         "episodes (exploration noise on), *max episode reward* the best training episode, *best evaluation reward* "
@@ -548,30 +681,31 @@ def main() -> None:
         "average reward; success (within 0.5 m of the goal at some step) and collision rates pooled over seeds. "
         "The scripted controller (`primitives/forward_to_goal/controller.py`) is the classical baseline: ± is "
         "its std over episodes.",
-        table5(presets, transfers, baseline),
+        table5(tested, transfers, baseline),
         "## Shipped primitives",
         "The versions committed in `exports/` (the best actor of a run each; `primitives show REF` prints the "
         "manifest). The tuned preset's actors normalise their inputs with running statistics of the training world; "
         "the table below gives how far each world's first observations lie from them (mean |z-score| of the "
         "400 lidar inputs over the first observation of 5 episodes):",
         shipped_table(shipped),
-        shift_table(run_dirs, [Path(e["source_run"]).name for _, e in shipped]),
+        shift_table(shifts, shipped_runs),
         "## Learning curves",
         "![evaluation reward against steps](learning_curves.png)",
+        curves_note(summaries, runs.curves, args.out),
         "## Verdict on the thesis's claims",
         "A comparison of TD3 with DDPG is decided only where their means over seeds differ by more than twice "
         "the standard error of the difference; otherwise, or where no run of either learnt it, the claim "
         "*cannot be decided*.",
-        verdict(presets, transfers, baseline),
+        verdict(tested, transfers, baseline),
         WHY,
     ])
     (args.out / "forward_to_goal.md").write_text(report + "\n")
-    numbers = {"training": [asdict(s) for s in summaries], "transfer": transfers, "baseline": baseline}
+    numbers = {"training": [asdict(s) for s in summaries], "curves": runs.curves, "transfer": transfers,
+               "baseline": baseline, "shift": shifts}
     (args.out / "forward_to_goal.json").write_text(json.dumps(numbers, indent=1) + "\n")
     print(report)
     print(f"\nwrote {args.out / 'forward_to_goal.md'}, {args.out / 'learning_curves.png'} and "
           f"{args.out / 'forward_to_goal.json'}")
-
 
 if __name__ == "__main__":
     main()
