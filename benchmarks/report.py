@@ -602,9 +602,10 @@ Why the figures differ from the thesis's:
   runs settle on standing still or on crashing into the front wall, and the one that reached the
   goal without a collision in an evaluation scored below standing still there. Table 4's DDPG
   rates (1e-4/1e-2) learn faster and less steadily: some seeds drive to the goal and stop, others
-  crash or never improve. The `tuned` preset (3e-4, observation normalisation, correlated
-  exploration noise, gamma 0.995, 64x64 networks) learns to drive more reliably, DDPG more so than
-  TD3.
+  crash or never improve (ddpg-thesis-s0 drove its actor to the action bounds, full throttle and
+  full steer, within 30k steps and kept it there to the end). The `tuned` preset (3e-4,
+  observation normalisation, correlated exploration noise, gamma 0.995, 64x64 networks) learns to
+  drive more reliably, DDPG more so than TD3.
 - **Transfer.** Most learned actors stop because the training world's front wall comes close; in
   the dynamic-goal and continuous-path worlds there is no such wall near the goal and they drive
   on into a side wall. In the boundary-free world no ray hits anything, which puts the tuned
