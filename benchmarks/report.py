@@ -110,11 +110,11 @@ def final_mean(losses: np.ndarray) -> float:
     return float(tail.mean()) if len(tail) else float("nan")
 
 
-def summarize_training(run_dir: Path) -> TrainingSummary:
+def summarize_training(run_dir: Path, metrics: dict[str, dict[str, np.ndarray]]) -> TrainingSummary:
+    """Table 4 figures of ``run_dir`` from its ``metrics`` (``read_metrics`` of ``run_dir/metrics``)."""
     match = RUN_NAME.match(run_dir.name)
     config = json.loads((run_dir / "config.json").read_text())
     status = json.loads((run_dir / "status.json").read_text())
-    metrics = read_metrics(run_dir / "metrics")
     episodes, evaluations, steps = metrics["episodes"], metrics["evaluations"], metrics["steps"]
     best = int(np.argmax(evaluations["mean_reward"]))
     return TrainingSummary(
@@ -135,8 +135,7 @@ CURVE_COLUMNS = ("step", "mean_reward", "success_rate", "collision_rate")
 """The evaluation columns kept per run: its learning curve."""
 
 
-def read_curve(run_dir: Path) -> dict[str, list[float]]:
-    evaluations = read_metrics(run_dir / "metrics")["evaluations"]
+def curve_of(evaluations: dict[str, np.ndarray]) -> dict[str, list[float]]:
     return {column: evaluations[column].tolist() for column in CURVE_COLUMNS}
 
 
@@ -182,11 +181,12 @@ def gather_runs(run_dirs: dict[str, Path], archive: Archive) -> Runs:
     summaries, curves = dict(archive.summaries), dict(archive.curves)
     directories, in_progress = {}, []
     for name, directory in run_dirs.items():
-        summary = summarize_training(directory)
+        metrics = read_metrics(directory / "metrics")  # steps.csv has a row per step: read it once
+        summary = summarize_training(directory, metrics)
         if summary.state != "finished":  # a run in progress would count a half-trained actor
             in_progress.append(f"{name} ({summary.state} at step {summary.steps_done} of {summary.total_steps})")
             continue
-        summaries[name], curves[name], directories[name] = summary, read_curve(directory), directory
+        summaries[name], curves[name], directories[name] = summary, curve_of(metrics["evaluations"]), directory
     return Runs([summaries[name] for name in sorted(summaries)], directories,
                 {name: curves[name] for name in sorted(summaries) if name in curves}, in_progress)
 
