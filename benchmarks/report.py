@@ -233,8 +233,20 @@ def transfer_config(episodes: int):
 
 def transfer_key(episodes: int, best_step: int, physics: str) -> dict:
     """What a stored transfer result must match to stand for a new test of the same actor."""
-    return {"config": json.loads(json.dumps(asdict(transfer_config(episodes)))), "best_step": best_step,
-            "physics": physics}
+    config = json.loads(json.dumps(asdict(transfer_config(episodes))))
+    if not config.get("variations"):
+        config.pop("variations", None)  # results archived before variations existed stay valid
+    return {"config": config, "best_step": best_step, "physics": physics}
+
+
+def row_success(row: dict) -> float:
+    """A transfer row's success share: arrive rate, or for rows archived before it, goal reached at some step."""
+    return row["arrive_rate"] if "arrive_rate" in row else row["success_rate"]
+
+
+def row_steps(row: dict) -> float | None:
+    """A transfer row's mean steps to arrive (archived rows: to first reach the goal)."""
+    return row["mean_steps_to_arrive"] if "mean_steps_to_arrive" in row else row["mean_steps_to_goal"]
 
 
 def still_valid(result: dict | None, key: dict) -> bool:
@@ -303,7 +315,7 @@ def input_shift(actor_path: Path, episodes: int = 5) -> dict[str, float] | None:
     """Mean |z-score| of the lidar inputs at the first step of each world under the actor's normaliser.
 
     How far a world's observations lie from the training data the actor was normalised on; None
-    for an actor without a normaliser.
+    for an actor without a normaliser or with an observation encoder.
     """
     from rsl_rl.modules import EmpiricalNormalization
 
@@ -311,9 +323,10 @@ def input_shift(actor_path: Path, episodes: int = 5) -> dict[str, float] | None:
     from primitives.forward_to_goal.env import make_env
     from primitives.runs import load_actor
 
-    normalizer = load_actor(actor_path).normalizer
-    if not isinstance(normalizer, EmpiricalNormalization):
-        return None
+    actor = load_actor(actor_path)
+    normalizer = actor.normalizer
+    if not isinstance(normalizer, EmpiricalNormalization) or actor.encoder_name != "identity":
+        return None  # no normaliser, or one over encoded features rather than the lidar's raw values
     mean, std = normalizer.mean.numpy(), normalizer.std.numpy()
     lidar = np.r_[OBS_LAYOUT["lidar_hit_fraction"], OBS_LAYOUT["lidar_hit_point"]]
     shift = {}
@@ -416,18 +429,18 @@ def table5(summaries: list[TrainingSummary], transfers: dict[str, dict], baselin
     for world in WORLDS:
         for (algo, preset), runs in groups(summaries).items():
             per_run = [world_rows(transfers[s.name])[world] for s in runs]
-            steps = [r["mean_steps_to_goal"] for r in per_run if r["mean_steps_to_goal"] is not None]
+            steps = [row_steps(r) for r in per_run if row_steps(r) is not None]
             rows.append([
                 world, f"{algo.upper()} {preset}", str(len(runs)),
                 str(THESIS_TABLE5.get((world, algo), "-")), spread([r["average_reward"] for r in per_run]),
-                f"{100 * np.mean([r['success_rate'] for r in per_run]):.0f}%",
+                f"{100 * np.mean([row_success(r) for r in per_run]):.0f}%",
                 f"{100 * np.mean([r['collision_rate'] for r in per_run]):.0f}%",
                 f"{np.mean(steps):.0f}" if steps else "-",
             ])
         row = world_rows(baseline)[world]
         rows.append([world, "scripted controller", "-", "-", f"{row['average_reward']:.1f} ± {row['reward_std']:.1f}",
-                     f"{100 * row['success_rate']:.0f}%", f"{100 * row['collision_rate']:.0f}%",
-                     "-" if row["mean_steps_to_goal"] is None else f"{row['mean_steps_to_goal']:.0f}"])
+                     f"{100 * row_success(row):.0f}%", f"{100 * row['collision_rate']:.0f}%",
+                     "-" if row_steps(row) is None else f"{row_steps(row):.0f}"])
     return markdown_table(headers, rows)
 
 
@@ -442,11 +455,11 @@ def summary_table(summaries: list[TrainingSummary], transfers: dict[str, dict], 
         for algo in ("td3", "ddpg"):
             runs = by.get((algo, "tuned"), [])
             per_run = [world_rows(transfers[s.name])[world] for s in runs]
-            success = f" ({100 * np.mean([r['success_rate'] for r in per_run]):.0f}%)" if per_run else ""
+            success = f" ({100 * np.mean([row_success(r) for r in per_run]):.0f}%)" if per_run else ""
             row += [str(THESIS_TABLE5.get((world, algo), "-")),
                     spread([r["average_reward"] for r in per_run]) + success]
         scripted = world_rows(baseline)[world]
-        rows.append(row + [f"{scripted['average_reward']:.1f} ({100 * scripted['success_rate']:.0f}%)"])
+        rows.append(row + [f"{scripted['average_reward']:.1f} ({100 * row_success(scripted):.0f}%)"])
     return markdown_table(headers, rows)
 
 

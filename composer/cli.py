@@ -20,6 +20,8 @@ from composer.skill import SCRIPTED_VERSION, Skill, load_skill, parse_ref, scrip
 from composer.task import shipped_tasks
 from composer.task_parser import load_task
 from composer.transfer import TRANSFER_WORLDS, TransferConfig, evaluate
+from composer.variations import KNOWN as VARIATION_KEYS
+from composer.variations import load_variations, parse_assignments
 from primitives.atomic import atomic_write_json
 
 DEFAULT_VIEWER_URL = "rerun+http://127.0.0.1:9876/proxy"
@@ -47,8 +49,9 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
 
     ev = subparsers.add_parser(
         "evaluate", help="transfer tests on unseen worlds (the thesis's table 5)",
-        description="Run primitives on unseen worlds and print the thesis's table 5 layout with reward std, success "
-                    "rate, collision rate and mean steps to goal; writes transfer.json, transfer.md and a recording.",
+        description="Run primitives on unseen worlds and print the thesis's table 5 layout (reward: equations 1-5) "
+                    "with arrive, pass-through and collision rates, goals reached, final distance and steps to "
+                    "arrive; writes transfer.json, transfer.md and a recording. --set varies the worlds.",
     )
     ev.add_argument("primitives", nargs="+", metavar="PRIMITIVE[@VERSION]",
                     help=f"one or more, e.g. forward-to-goal@3 forward-to-goal@{SCRIPTED_VERSION}")
@@ -61,6 +64,11 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     ev.add_argument("--record-episodes", type=int, default=1,
                     help="episodes per world and primitive recorded in full (default 1)")
     ev.add_argument("--guard", action="store_true", help="let the safety guard brake (default: primitives alone)")
+    ev.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="variations",
+                    help="vary every world or its env, e.g. goal_distance=7, front_wall=none, half_width=1.5, "
+                         f"wheel_friction=0.7; keys: {', '.join(VARIATION_KEYS)}")
+    ev.add_argument("--variations", metavar="FILE.toml", dest="variations_file",
+                    help="the same keys as a flat TOML table (--set entries override it)")
     _add_connect(ev)
     ev.set_defaults(func=run_evaluate)
 
@@ -145,7 +153,10 @@ def run_evaluate(args: argparse.Namespace) -> int:
     """``primitives evaluate``: the transfer tests for one or more versions of a primitive."""
     skills = [load_skill(*parse_ref(ref)) for ref in args.primitives]
     worlds = tuple(w.strip() for w in args.worlds.split(",") if w.strip())
-    config = TransferConfig(worlds, args.episodes, args.seed, args.episode_steps, args.guard, args.record_episodes)
+    variations = load_variations(args.variations_file) if args.variations_file else {}
+    variations.update(parse_assignments(args.variations))
+    config = TransferConfig(worlds, args.episodes, args.seed, args.episode_steps, args.guard, args.record_episodes,
+                            variations)
     out = Path(args.out)
     _run_transfer(skills, config, out, Path(args.rrd) if args.rrd else out / "transfer.rrd", args.connect)
     return 0
@@ -168,16 +179,17 @@ def latest_version_by(primitive: str, algorithm: str) -> str | None:
 
     versions = ArtifactStore().index().get(primitive, {})
     chosen = [v for v, entry in versions.items() if str(entry.get("algorithm", "")).lower() == algorithm]
-    return str(max(chosen)) if chosen else None
+    return str(max(chosen, key=int)) if chosen else None
 
 
 def run_demo(args: argparse.Namespace) -> int:
     """``primitives demo``: a short transfer test with a recording, no arguments needed."""
     skill, note = demo_skill()
     print(note)
+    skills = [skill] if skill.version == SCRIPTED_VERSION else [skill, scripted_skill()]
     config = TransferConfig(TRANSFER_WORLDS, args.episodes, 0, 400, False, args.episodes)
     out = Path(args.out)
-    _run_transfer([skill], config, out, out / "transfer.rrd", None)
+    _run_transfer(skills, config, out, out / "transfer.rrd", None)
     return 0
 
 

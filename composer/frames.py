@@ -48,15 +48,28 @@ def goal_in_frame(frame: TaskFrame, goal: np.ndarray) -> np.ndarray:
     return frame.points_to_frame(np.array([goal[0], goal[1], 0.0]))[:2]
 
 
-def step_observation(obs: np.ndarray, frame: TaskFrame, goal: np.ndarray) -> np.ndarray:
+GOAL_FEATURES = ("distance", "signed-distance")
+"""What a skill's observation carries as its goal value (its manifest's ``goal_feature``)."""
+
+
+def step_observation(
+    obs: np.ndarray, frame: TaskFrame, goal: np.ndarray, goal_feature: str = "distance"
+) -> np.ndarray:
     """(414,) float32: an episode-frame observation re-expressed in the step's ``frame``.
 
-    The goal-distance value becomes the planar distance from the car to ``goal`` (episode frame, (2,)).
+    The goal-distance value becomes the planar distance from the car to ``goal`` (episode frame, (2,));
+    with ``goal_feature="signed-distance"`` it is negative once the car is past the goal along the
+    frame's +y (``ArriveObjective``'s goal feature).
     The orientation comes back with w >= 0 (``TaskFrame.quaternion_to_frame``), the sign a learned
     actor saw in training, whichever side of the +-180 degree line the step's frame points.
     """
+    if goal_feature not in GOAL_FEATURES:
+        raise ValueError(f"goal_feature {goal_feature!r} is not one of {GOAL_FEATURES}")
     position = np.asarray(obs[OBS_LAYOUT["position"]], dtype=np.float64)
     distance = math.hypot(goal[0] - position[0], goal[1] - position[1])
+    if goal_feature == "signed-distance":
+        along = frame.vectors_to_frame(np.array([goal[0] - position[0], goal[1] - position[1], 0.0]))[1]
+        distance = -distance if along < 0.0 else distance
     return reframe_observation(obs, frame, goal_distance=distance)
 
 
@@ -85,4 +98,7 @@ def quantities(obs: np.ndarray, goal: np.ndarray, *, collided: bool, steps: int)
     }
 
 
-__all__ = ["QUANTITIES", "goal_in_frame", "quantities", "step_frame", "step_observation", "wrap_angle", "yaw_of"]
+__all__ = [
+    "GOAL_FEATURES", "QUANTITIES", "goal_in_frame", "quantities", "step_frame", "step_observation", "wrap_angle",
+    "yaw_of",
+]

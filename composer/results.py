@@ -30,6 +30,11 @@ class StepOutcome:
             success conditions held, or None.
         guard_brakes: env steps on which the guard braked.
         failed_conditions: the start conditions that never held (for ``not-started``).
+        arrival: how the step went by the arrive rule (``primitives.outcome``): ``"arrived"`` (at rest
+            within the goal radius and still there when the step ended), ``"passed-through"``,
+            ``"collided"`` or ``"short"``.
+        arrived_at: the step (1-based) at which the final stay at the goal began, or None.
+        final_distance: distance to the step's goal when it ended (m).
     """
 
     index: int
@@ -44,6 +49,9 @@ class StepOutcome:
     goal_reached_at: int | None
     guard_brakes: int
     failed_conditions: tuple[str, ...] = ()
+    arrival: str = "short"
+    arrived_at: int | None = None
+    final_distance: float = float("nan")
 
 
 @dataclass(frozen=True)

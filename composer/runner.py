@@ -24,6 +24,7 @@ from composer.switch import ActionSwitch
 from composer.task import RouteCursor, Task, TaskStep
 from envs import OBS_LAYOUT, TOP_SPEED, Situation
 from primitives import get_spec
+from primitives.outcome import ArrivalTracker
 
 
 def make_task_env(task: Task):
@@ -131,6 +132,7 @@ class _Episode:
             self._advance(np.zeros(2), goal, i, "wait")
             waited += 1
             failing = self._failing(conditions, goal)
+        self.arrival = ArrivalTracker(step.until.reached or self.env.goal_radius)
         if failing:
             return self._outcome(i, step, skill, "not-started", False, 0, waited, None, failing)
         if waited:
@@ -139,8 +141,9 @@ class _Episode:
         steps, first_success = 0, None
         while True:
             goal_now = self.env.goal if world else goal
-            action = skill.act(step_observation(self.obs, self.frame, goal_now))
+            action = skill.act(step_observation(self.obs, self.frame, goal_now, skill.goal_feature))
             q, info, terminated = self._advance(action, goal_now, i, "run")
+            self.arrival.update(q["goal_distance"], q["speed"], bool(info["collided"]))
             steps += 1
             if first_success is None and skill.success and all(c.holds(q[c.quantity]) for c in skill.success):
                 first_success = steps
@@ -176,9 +179,10 @@ class _Episode:
         )
 
     def _outcome(self, i, step, skill, outcome, success, steps, waited, first, failing) -> StepOutcome:
+        a = self.arrival
         return StepOutcome(
             i, step.name, skill.ref, outcome, success, steps, waited, self.totals["reward"], dict(self.components),
-            first, self.totals["brakes"], tuple(failing),
+            first, self.totals["brakes"], tuple(failing), a.outcome, a.arrived_at, a.final_distance,
         )
 
     # -- one env step -----------------------------------------------------------------------------
@@ -202,7 +206,7 @@ class _Episode:
         step_obs = step_observation(self.obs, self.frame, goal)
         local_goal = goal_in_frame(self.frame, goal)
         q = quantities(step_obs, local_goal, collided=collided, steps=0)
-        reward, components = self._reward(step_obs, local_goal, collided, q["goal_distance"])
+        reward, components = self._reward(step_obs, local_goal, collided, q["goal_distance"], action)
         self.totals["reward"] += reward
         self.totals["brakes"] += int(decision.brake)
         for k, v in components.items():
@@ -211,7 +215,7 @@ class _Episode:
                                         collided, q["goal_distance"]))
         return q, info, terminated
 
-    def _reward(self, step_obs, local_goal, collided, distance) -> tuple[float, dict[str, float]]:
+    def _reward(self, step_obs, local_goal, collided, distance, action) -> tuple[float, dict[str, float]]:
         obs = np.asarray(step_obs, dtype=np.float64)
         situation = Situation(
             position=obs[OBS_LAYOUT["position"]],
@@ -223,6 +227,7 @@ class _Episode:
             top_speed=TOP_SPEED,
             collided=collided,
             goal_reached=distance <= self.env.goal_radius,
+            action=np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0),
         )
         reward, components = self.env.objective.reward(situation)
         return float(reward), {k: float(v) for k, v in components.items()}

@@ -38,6 +38,8 @@ class Skill:
         initiation: conditions under which it may start (its manifest's, checked at hand-offs).
         success: conditions that count as reaching its goal (for success rate and steps to goal).
         manifest: the export's manifest, empty for a scripted skill.
+        goal_feature: what its observation's goal value is (``composer.frames.GOAL_FEATURES``): the
+            thesis's ``distance`` unless the manifest says ``signed-distance``.
     """
 
     primitive: str
@@ -47,6 +49,7 @@ class Skill:
     initiation: tuple[Condition, ...] = ()
     success: tuple[Condition, ...] = ()
     manifest: Mapping[str, Any] = field(default_factory=dict)
+    goal_feature: str = "distance"
 
     @property
     def ref(self) -> str:
@@ -110,17 +113,16 @@ def skill_from_policy(policy: Any, primitive: str | None = None, version: str | 
         initiation=initiation,
         success=success,
         manifest=manifest,
+        goal_feature=str(manifest.get("goal_feature", "distance")),
     )
 
 
 def scripted_skill(primitive: str = "forward-to-goal") -> Skill:
-    """The hand-written ``GoalSeekingController`` behind the skill interface (no export needed)."""
-    if primitive != "forward-to-goal":
-        raise ValueError(f"there is no scripted controller for {primitive!r}; only 'forward-to-goal' has one")
-    from primitives.forward_to_goal.controller import GoalSeekingController
-
+    """The primitive's scripted baseline (its spec's ``baseline``) behind the skill interface (no export needed)."""
     spec = get_spec(primitive)
-    return Skill(primitive, SCRIPTED_VERSION, GoalSeekingController(), "scripted", spec.initiation, spec.success)
+    if spec.baseline is None:
+        raise ValueError(f"primitive {primitive!r} names no scripted baseline in its spec")
+    return Skill(primitive, SCRIPTED_VERSION, spec.baseline(), "scripted", spec.initiation, spec.success)
 
 
 def load_skill(primitive: str, version: str | None = None) -> Skill:

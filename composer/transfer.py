@@ -6,20 +6,26 @@ seed ``seed + k`` in every world and for every skill, so all skills face the sam
 has table 5's columns (environment, agent, episode steps, episodes, average reward) and beside them:
 
 - reward std: sample standard deviation of the episode rewards (0 for a single episode);
-- success rate: share of episodes in which the skill's success condition held at some step
-  (forward-to-goal: the base within 0.5 m of the goal);
+- arrive rate: share of episodes that came to rest within the goal radius and were still within
+  it when the episode ended (``primitives.outcome``); passing through the goal is not arriving;
+- pass-through rate: share that entered the goal radius but did not arrive;
 - collision rate: share of episodes in which the car touched a wall;
-- mean steps to goal: mean env steps until the success condition first held, over the successful
-  episodes ("-" when none succeeded).
+- goals reached: mean goals reached per episode (the dynamic-goal world moves its goal 3 m on each
+  time the car comes within the radius: there it is the measure, not arriving);
+- final distance: median distance to the goal when the episode ended (m);
+- steps to arrive: mean env steps until the final stay at the goal began, over arrived episodes.
 
-The safety guard is off by default, so the primitives are measured alone.
+The reward is the thesis's (equations 1 to 5), whatever the primitive was trained on. The safety
+guard is off by default, so the primitives are measured alone. ``variations`` change every world
+and its env (``composer.variations``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -30,6 +36,7 @@ from composer.results import EpisodeResult
 from composer.runner import TaskRunner, make_task_env
 from composer.skill import Skill
 from composer.task import Goal, Task, TaskStep, Until
+from composer.variations import apply_variations, check_variations
 from envs import get_world
 from primitives.atomic import atomic_write_json, atomic_write_text
 
@@ -37,7 +44,7 @@ TRANSFER_WORLDS = ("dynamic-goal", "boundary-free", "continuous-path")
 """The thesis's three unseen worlds (section 5.2)."""
 HEADERS = (
     "Environment", "RL Agent", "Primitive", "Episode Steps", "Episodes", "Average Reward", "Reward Std",
-    "Success Rate", "Collision Rate", "Mean Steps to Goal",
+    "Arrive Rate", "Pass-through Rate", "Collision Rate", "Goals Reached", "Final Distance (m)", "Steps to Arrive",
 )
 """Columns of the table: table 5's five (with the primitive's reference) and the extra figures."""
 
@@ -58,8 +65,11 @@ class TransferConfig:
     """Whether the safety guard may brake (off: the primitives alone)."""
     record_episodes: int = 1
     """Episodes per world and skill written to the recording in full (the rest only count)."""
+    variations: Mapping[str, Any] = field(default_factory=dict)
+    """World and env changes applied to every world (``composer.variations``)."""
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "variations", check_variations(self.variations))
         if self.episodes < 1 or self.episode_steps < 1:
             raise ValueError(f"episodes and episode_steps must be >= 1, got {self.episodes} and {self.episode_steps}")
         if not self.worlds:
@@ -79,18 +89,24 @@ class TransferRow:
     episodes: int
     average_reward: float
     reward_std: float
-    success_rate: float
+    arrive_rate: float
+    pass_through_rate: float
     collision_rate: float
-    mean_steps_to_goal: float | None
     mean_goals_reached: float
+    median_final_distance: float
+    mean_steps_to_arrive: float | None
+    moving_goal: bool = False
 
     def cells(self) -> list[str]:
-        """The row as the printed and Markdown tables show it."""
-        steps = "-" if self.mean_steps_to_goal is None else f"{self.mean_steps_to_goal:.1f}"
+        """The row as the printed and Markdown tables show it (no arrive figures for a moving goal)."""
+        steps = "-" if self.mean_steps_to_arrive is None else f"{self.mean_steps_to_arrive:.1f}"
+        arrive, passed = f"{100 * self.arrive_rate:.1f}%", f"{100 * self.pass_through_rate:.1f}%"
+        if self.moving_goal:
+            arrive, passed = "-", "-"
         return [
             self.world, self.agent, self.primitive, str(self.episode_steps), str(self.episodes),
-            f"{self.average_reward:.2f}", f"{self.reward_std:.2f}", f"{100 * self.success_rate:.1f}%",
-            f"{100 * self.collision_rate:.1f}%", steps,
+            f"{self.average_reward:.2f}", f"{self.reward_std:.2f}", arrive, passed, f"{100 * self.collision_rate:.1f}%",
+            f"{self.mean_goals_reached:.2f}", f"{self.median_final_distance:.2f}", steps,
         ]
 
 
@@ -109,16 +125,19 @@ class TransferReport:
     def markdown(self) -> str:
         """A Markdown document: a heading, the settings, the table."""
         c = self.config
+        varied = f" Variations: {', '.join(f'{k}={v}' for k, v in c.variations.items())}." if c.variations else ""
         return (
             "# Transfer tests (thesis table 5 layout)\n\n"
             f"Worlds: {', '.join(c.worlds)}; {c.episodes} episodes of at most {c.episode_steps} steps per world and "
-            f"agent; seeds {c.seed} to {c.seed + c.episodes - 1}; safety guard {'on' if c.guard else 'off'}.\n\n"
+            f"agent; seeds {c.seed} to {c.seed + c.episodes - 1}; safety guard {'on' if c.guard else 'off'}."
+            f"{varied} Average reward: the thesis's equations 1-5.\n\n"
             + markdown_table(HEADERS, [r.cells() for r in self.rows]) + "\n"
         )
 
     def to_dict(self) -> dict:
         """A JSON-ready form: columns, rows (raw numbers), config and episodes."""
-        return {"columns": list(HEADERS), "rows": [asdict(r) for r in self.rows], "config": asdict(self.config),
+        config = {**asdict(self.config), "variations": dict(self.config.variations)}
+        return {"columns": list(HEADERS), "rows": [asdict(r) for r in self.rows], "config": config,
                 "episodes": list(self.episodes)}
 
     def write(self, out_dir: str | Path) -> tuple[Path, Path]:
@@ -131,24 +150,35 @@ class TransferReport:
 
 
 def transfer_task(
-    world: str, primitive: str = "forward-to-goal", episode_steps: int = 400, guard: bool = False
+    world: str,
+    primitive: str = "forward-to-goal",
+    episode_steps: int = 400,
+    guard: bool = False,
+    variations: Mapping[str, Any] | None = None,
 ) -> Task:
     """The one-step task of a transfer test: drive to the world's goal for ``episode_steps`` steps."""
     step = TaskStep("drive", primitive, Goal("world"), Until(timeout=episode_steps, collision=True))
-    return Task(world, get_world(world), (step,), f"transfer test in {world}", guard=GuardConfig(enabled=guard))
+    varied, env_options = apply_variations(world, variations or {})
+    return Task(world, varied, (step,), f"transfer test in {world}", env_options=env_options,
+                guard=GuardConfig(enabled=guard))
 
 
-def summarize(world: str, skill: Skill, results: Sequence[EpisodeResult], episode_steps: int) -> TransferRow:
+def summarize(
+    world: str, skill: Skill, results: Sequence[EpisodeResult], episode_steps: int, moving_goal: bool = False
+) -> TransferRow:
     """The table row for one skill's episodes in one world."""
     rewards = np.array([r.reward for r in results])
-    reached = [r.steps[0].goal_reached_at for r in results if r.steps and r.steps[0].goal_reached_at is not None]
+    steps = [r.steps[0] for r in results if r.steps]
+    arrived = [s.arrived_at for s in steps if s.arrival == "arrived"]
     n = len(results)
     return TransferRow(
         world=world, agent=skill.algorithm, primitive=skill.ref, episode_steps=episode_steps, episodes=n,
         average_reward=float(rewards.mean()), reward_std=float(rewards.std(ddof=1)) if n > 1 else 0.0,
-        success_rate=len(reached) / n, collision_rate=sum(r.collided for r in results) / n,
-        mean_steps_to_goal=float(np.mean(reached)) if reached else None,
+        arrive_rate=len(arrived) / n, pass_through_rate=sum(s.arrival == "passed-through" for s in steps) / n,
+        collision_rate=sum(r.collided for r in results) / n,
         mean_goals_reached=float(np.mean([r.goals_reached for r in results])),
+        median_final_distance=float(np.median([s.final_distance for s in steps])) if steps else float("nan"),
+        mean_steps_to_arrive=float(np.mean(arrived)) if arrived else None, moving_goal=moving_goal,
     )
 
 
@@ -165,7 +195,7 @@ def evaluate(
     """
     rows, episodes = [], []
     for world in config.worlds:
-        task = transfer_task(world, skills[0].primitive, config.episode_steps, config.guard)
+        task = transfer_task(world, skills[0].primitive, config.episode_steps, config.guard, config.variations)
         env = make_task_env(task)
         try:
             for skill in skills:
@@ -177,7 +207,7 @@ def evaluate(
                     (recorded if k < config.record_episodes else quiet).run_episode(k, config.seed + k)
                     for k in range(config.episodes)
                 ]
-                row = summarize(world, skill, results, config.episode_steps)
+                row = summarize(world, skill, results, config.episode_steps, task.world.goal_advance is not None)
                 rows.append(row)
                 episodes += [_episode_entry(world, skill, r) for r in results]
                 if progress is not None:
@@ -191,7 +221,8 @@ def evaluate(
 def _episode_entry(world: str, skill: Skill, r: EpisodeResult) -> dict:
     step = r.steps[0]
     return {"world": world, "primitive": skill.ref, "episode": r.episode, "seed": r.seed, "reward": r.reward,
-            "steps": r.total_steps, "collided": r.collided, "steps_to_goal": step.goal_reached_at,
+            "steps": r.total_steps, "collided": r.collided, "arrival": step.arrival,
+            "steps_to_arrive": step.arrived_at, "final_distance": step.final_distance,
             "goals_reached": r.goals_reached, "reward_components": step.reward_components}
 
 

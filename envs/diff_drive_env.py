@@ -14,7 +14,8 @@ from envs.layout import ACTION_SIZE, OBS_LAYOUT, OBS_SIZE
 from envs.lidar import Lidar
 from envs.objective import Objective, Situation
 from envs.racecar import TOP_SPEED, Racecar
-from envs.worlds import World, get_world
+from envs.world_distribution import EpisodeLayout, MovableWalls, WorldDistribution, resolve_world
+from envs.worlds import World
 
 TIME_STEP = 0.01
 """Physics time step (s): 100 Hz."""
@@ -80,13 +81,18 @@ class DiffDriveEnv(gym.Env):
     goal ``World.goal_distance`` metres straight ahead (uniform in its range), the car at rest. All of
     it is drawn from the reset seed only.
 
+    When ``world`` is a ``WorldDistribution`` (``envs.world_distribution``, e.g. ``"varied"``), each
+    reset draws a whole ``EpisodeLayout`` from the reset seed instead: corridor width, which walls
+    stand and where, the start and the goal (the task frame points from the start to the goal), the
+    lidar's noise and dropout and the wheel friction. ``env.layout`` holds the draw.
+
     ## Episode End
     - Termination: when the objective says so (forward-to-goal: on a collision by default).
     - Truncation: the time limit of the registered id (400 steps), not this class.
 
     ``info`` also holds ``collided`` (touched a wall during the step), ``goal_reached`` (base within
     ``goal_radius`` of the goal), ``goals_reached`` (count in this episode, for the dynamic goal),
-    ``goal`` (task-frame goal x, y) and ``goal_distance``.
+    ``goal`` (task-frame goal x, y), ``goal_distance`` and ``speed`` (planar, m/s).
 
     ## Arguments
 
@@ -98,16 +104,19 @@ class DiffDriveEnv(gym.Env):
 
     | Parameter          | Type           | Default     | Description                                       |
     |--------------------|----------------|-------------|---------------------------------------------------|
-    | ``world``          | str or World   | "training"  | the arena (``envs.worlds.WORLDS``)                |
+    | ``world``          | str, World, .. | "training"  | the arena (``WORLDS``) or a ``WorldDistribution`` |
     | ``objective``      | Objective      | required    | reward, termination and goal feature              |
     | ``goal_radius``    | float          | 0.5         | metres; within it the goal counts as reached      |
     | ``goal_distance``  | float or range | world's     | override of the goal distance ahead (m)           |
     | ``lidar_noise_std``| float          | 0.0         | Gaussian range noise on hits (m), env's own RNG   |
     | ``lidar_dropout``  | float          | 0.0         | probability a ray reports no hit, env's own RNG   |
+    | ``wheel_friction`` | float or range | 1.0         | wheel grip x the URDF's; a range: drawn per reset |
     | ``physics_substeps``| int           | 4           | physics steps per env step                        |
     | ``render_mode``    | str or None    | None        | "rgb_array" (TinyRenderer, headless)              |
 
     ## Version History
+    - v1, later additions that leave every v1 trajectory unchanged: ``info["speed"]``, the
+      ``wheel_friction`` argument (drawn after the other reset draws) and world distributions.
     - v1: an episode depends only on its reset seed and actions: v0 let the contact pairs of earlier
       episodes reorder the solver's work, so a used env and a fresh one drifted apart after the first
       step (and a resumed training run from an uninterrupted one). Trajectories differ from v0's.
@@ -118,13 +127,14 @@ class DiffDriveEnv(gym.Env):
 
     def __init__(
         self,
-        world: str | World = "training",
+        world: str | World | WorldDistribution = "training",
         objective: Objective | None = None,
         *,
         goal_radius: float = 0.5,
         goal_distance: float | tuple[float, float] | None = None,
         lidar_noise_std: float = 0.0,
         lidar_dropout: float = 0.0,
+        wheel_friction: float | tuple[float, float] = 1.0,
         physics_substeps: int = 4,
         render_mode: str | None = None,
     ) -> None:
@@ -136,9 +146,23 @@ class DiffDriveEnv(gym.Env):
             raise ValueError(f"goal_radius must be positive (m), got {goal_radius}")
         if physics_substeps < 1:
             raise ValueError(f"physics_substeps must be >= 1, got {physics_substeps}")
-        self.world = get_world(world) if isinstance(world, str) else world
-        if goal_distance is not None:
-            self.world = self.world.with_overrides(goal_distance=goal_distance)
+        for name, value in (("goal_radius", goal_radius), ("lidar_noise_std", lidar_noise_std),
+                            ("lidar_dropout", lidar_dropout)):
+            if not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, got {value}")
+        self._friction_range = _friction_range(wheel_friction)
+        resolved = resolve_world(world)
+        self.distribution: WorldDistribution | None = None
+        if isinstance(resolved, WorldDistribution):
+            self.distribution = resolved
+            if goal_distance is not None:
+                self.distribution = resolved.with_overrides(goal_distance=goal_distance)
+            resolved = World(name=resolved.name, description=resolved.description, tags=resolved.tags)
+        elif goal_distance is not None:
+            resolved = resolved.with_overrides(goal_distance=goal_distance)
+        self.world = resolved
+        self.layout: EpisodeLayout | None = None
+        """The episode's drawn layout when ``world`` is a distribution (None for a fixed world)."""
         self.objective = objective
         self.goal_radius = goal_radius
         self.physics_substeps = physics_substeps
@@ -174,7 +198,11 @@ class DiffDriveEnv(gym.Env):
         p.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
         self.car = Racecar(p)
         self.ground = p.loadURDF("plane.urdf")
+        self.movable_walls = MovableWalls(p) if self.distribution is not None else None
         self.walls = self._add_walls(self.world.walls)
+        self._wall_bodies = frozenset(
+            self.movable_walls.bodies if self.movable_walls else (() if self.walls is None else (self.walls,))
+        )
         marker = p.createVisualShape(
             p.GEOM_CYLINDER, radius=self.goal_radius, length=0.01, rgbaColor=[0.1, 0.8, 0.2, 0.6]
         )
@@ -201,21 +229,32 @@ class DiffDriveEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode; ``options`` may set ``goal_distance`` (m) for this episode only."""
         super().reset(seed=seed)
-        world = self.world
         rng = self.np_random
-        jx, jy = world.start_jitter
-        x = world.start[0] + rng.uniform(-jx, jx)
-        y = world.start[1] + rng.uniform(-jy, jy)
-        yaw = math.pi / 2 + rng.uniform(-world.yaw_jitter, world.yaw_jitter)
-        distance = float(rng.uniform(*world.goal_distance))
+        self._p.restoreState(self._settled)
+        if self.distribution is not None:
+            layout = self.layout = self.distribution.sample(rng)
+            self.movable_walls.place(layout)
+            self.lidar.noise_std, self.lidar.dropout = layout.lidar_noise_std, layout.lidar_dropout
+            (x, y), yaw, goal_world = layout.start, layout.yaw, layout.goal
+            friction = layout.wheel_friction
+            self._frame = TaskFrame.toward((x, y), goal_world)
+            distance = math.hypot(goal_world[0] - x, goal_world[1] - y)
+        else:
+            world = self.world
+            jx, jy = world.start_jitter
+            x = world.start[0] + rng.uniform(-jx, jx)
+            y = world.start[1] + rng.uniform(-jy, jy)
+            yaw = math.pi / 2 + rng.uniform(-world.yaw_jitter, world.yaw_jitter)
+            distance = float(rng.uniform(*world.goal_distance))
+            low, high = self._friction_range
+            friction = low if low == high else float(rng.uniform(low, high))
+            self._frame = TaskFrame((x, y), math.pi / 2)
         if options and "goal_distance" in options:
             distance = float(options["goal_distance"])
-            if distance <= 0.0:
-                raise ValueError(f"options['goal_distance'] must be positive (m), got {distance}")
-
-        self._p.restoreState(self._settled)
+            if not (math.isfinite(distance) and distance > 0.0):
+                raise ValueError(f"options['goal_distance'] must be a positive number (m), got {distance}")
+        self.car.set_wheel_friction(friction)
         self.car.place(x, y, yaw)
-        self._frame = TaskFrame((x, y), math.pi / 2)
         self._goals_reached = 0
         self.set_goal((0.0, distance))
         self._start_goal_distance = distance
@@ -230,7 +269,7 @@ class DiffDriveEnv(gym.Env):
         for _ in range(self.physics_substeps):
             self._step_simulation()
             collided = collided or self._touching_wall()
-        obs, info = self._observe(collided)
+        obs, info = self._observe(collided, np.array([throttle, steering]))
         s = self._situation
         reward, components = self.objective.reward(s)
         info.update({f"reward_{k}": v for k, v in components.items()})
@@ -253,6 +292,11 @@ class DiffDriveEnv(gym.Env):
     def task_frame(self) -> TaskFrame:
         """The episode's task frame, described in world coordinates."""
         return self._frame
+
+    @property
+    def wheel_friction(self) -> float:
+        """The episode's wheel friction multiplier (1 = the URDF's), drawn at reset when given a range."""
+        return self.car.wheel_friction
 
     @property
     def goal(self) -> np.ndarray:
@@ -279,11 +323,14 @@ class DiffDriveEnv(gym.Env):
 
     # -- internals ----------------------------------------------------------------------------
     def _touching_wall(self) -> bool:
-        if self.walls is None:
+        if self.walls is not None:
+            return any(c[8] <= CONTACT_TOLERANCE for c in self._contact_points(self.car.body, self.walls))
+        if self.movable_walls is None:
             return False
-        return any(c[8] <= CONTACT_TOLERANCE for c in self._contact_points(self.car.body, self.walls))
+        walls = self._wall_bodies
+        return any(c[2] in walls and c[8] <= CONTACT_TOLERANCE for c in self._contact_points(self.car.body))
 
-    def _observe(self, collided: bool) -> tuple[np.ndarray, dict]:
+    def _observe(self, collided: bool, action: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
         frame = self._frame
         pos, orn = self._base_pose(self.car.body)
         lin, ang = self._base_velocity(self.car.body)
@@ -303,6 +350,7 @@ class DiffDriveEnv(gym.Env):
             top_speed=TOP_SPEED,
             collided=collided,
             goal_reached=planar <= self.goal_radius,
+            action=np.zeros(2) if action is None else action,
         )
         obs = np.empty(OBS_SIZE, dtype=np.float32)
         obs[0:3] = position
@@ -316,10 +364,18 @@ class DiffDriveEnv(gym.Env):
             "collided": collided,
             "goal_reached": s.goal_reached,
             "goal_distance": planar,
+            "speed": math.hypot(linear[0], linear[1]),
             "goal": self._goal.copy(),
             "goals_reached": self._goals_reached,
         }
         return obs, info
+
+
+def _friction_range(value: float | tuple[float, float]) -> tuple[float, float]:
+    low, high = (value, value) if isinstance(value, int | float) else tuple(value)
+    if not (math.isfinite(low) and math.isfinite(high) and 0.0 < low <= high):
+        raise ValueError(f"wheel_friction must be a positive multiplier or a range 0 < low <= high, got {value}")
+    return float(low), float(high)
 
 
 def _observation_space() -> gym.spaces.Box:

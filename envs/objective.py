@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,6 +22,7 @@ class Situation:
         top_speed: the car's top speed, m/s, for normalising velocities.
         collided: the car touched or penetrated a wall during the step.
         goal_reached: the base is within the goal radius of the goal.
+        action: (2,) the [throttle, steering] applied during the step, after clipping (zeros at reset).
     """
 
     position: np.ndarray
@@ -33,6 +34,7 @@ class Situation:
     top_speed: float
     collided: bool
     goal_reached: bool
+    action: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
 class Objective(ABC):
@@ -40,7 +42,12 @@ class Objective(ABC):
 
     The simulator computes the physics and the events (collision, goal reached); the objective turns
     them into the learning signal, so each primitive brings its own without touching the world.
+
+    ``goal_feature_kind`` names what ``goal_feature`` reports, so that whoever rebuilds an
+    observation outside this env (the composer, in a task step's frame) can compute the same value.
     """
+
+    goal_feature_kind: str = "distance"
 
     @abstractmethod
     def reward(self, s: Situation) -> tuple[float, dict[str, float]]:

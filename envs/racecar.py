@@ -19,6 +19,7 @@ STEERING_ANGLE = 0.5
 """Steering hinge angle (rad) at full steering; positive steering turns left."""
 
 _DRIVEN = (8, 15)
+_WHEELS = (1, 3, 12, 14)
 _STEERING = (0, 2)
 _GEARS = (  # (parent link, child link, gear ratio, aux link): PyBullet's racecar differential
     (9, 11, 1, None),
@@ -54,6 +55,19 @@ class Racecar:
         names = [client.getJointInfo(self.body, j)[1].decode() for j in range(client.getNumJoints(self.body))]
         self.lidar_link = names.index(LIDAR_JOINT)
         self._motor_control = client.setJointMotorControl2  # bound once: the client's lookup is slow
+        self._wheel_friction = {w: client.getDynamicsInfo(self.body, w)[1] for w in _WHEELS}
+        self.wheel_friction = 1.0
+        """The wheels' lateral friction as a multiple of the URDF's (``set_wheel_friction``)."""
+
+    def set_wheel_friction(self, multiplier: float) -> None:
+        """Scale every wheel's lateral friction to ``multiplier`` times the URDF's (1 restores it)."""
+        if not (math.isfinite(multiplier) and multiplier > 0.0):
+            raise ValueError(f"wheel friction multiplier must be a positive finite number, got {multiplier}")
+        if multiplier == self.wheel_friction:
+            return
+        for wheel, nominal in self._wheel_friction.items():
+            self._p.changeDynamics(self.body, wheel, lateralFriction=nominal * multiplier)
+        self.wheel_friction = float(multiplier)
 
     def apply_action(self, throttle: float, steering: float) -> None:
         """Set the motor targets for ``throttle`` and ``steering``, each in [-1, 1]."""

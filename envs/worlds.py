@@ -6,6 +6,7 @@ own frame is also the task frame of an episode that starts at its nominal pose.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 
@@ -16,6 +17,37 @@ class Wall:
     center: tuple[float, float]
     half_extents: tuple[float, float]
     height: float = 0.5
+
+
+@dataclass(frozen=True)
+class Corridor:
+    """A straight walled path along +y, as data.
+
+    Side walls stand ``half_width`` from its axis (x = 0), a back wall at y = ``back`` and a front
+    wall at y = ``front`` (their inner faces; None: that wall is absent). Without ``sides`` only the
+    back and front walls stand.
+    """
+
+    half_width: float = 1.0
+    back: float | None = -1.0
+    front: float | None = None
+    sides: bool = True
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.half_width) and self.half_width > 0.3):
+            raise ValueError(f"corridor half_width must be a number > 0.3 m (the car is 0.32 m wide), "
+                             f"got {self.half_width}")
+        for name in ("back", "front"):
+            value = getattr(self, name)
+            if value is not None and not math.isfinite(value):
+                raise ValueError(f"corridor {name} must be a finite y (m) or None, got {value}")
+        if self.back is not None and self.front is not None and self.front <= self.back:
+            raise ValueError(f"corridor front wall ({self.front}) must lie ahead of its back wall ({self.back})")
+
+    def walls(self) -> tuple[Wall, ...]:
+        """The corridor's walls (side walls run 40 m past the back wall when there is no front wall)."""
+        back = self.back if self.back is not None else -1.0
+        return corridor(back, self.front, self.half_width, sides=self.sides, back_wall=self.back is not None)
 
 
 @dataclass(frozen=True)
@@ -38,8 +70,12 @@ class World:
     goal_distance: tuple[float, float] = (4.0, 5.0)
     goal_advance: float | None = None
     tags: tuple[str, ...] = field(default=())
+    corridor: Corridor | None = None
+    """when set, ``walls`` are this corridor's (``vary_world`` changes its width and walls)"""
 
     def __post_init__(self) -> None:
+        if self.corridor is not None:
+            object.__setattr__(self, "walls", self.corridor.walls())
         low, high = self.goal_distance
         if not 0.0 < low <= high:
             raise ValueError(
@@ -65,32 +101,37 @@ HALF_WIDTH = 1.0
 WALL_THICKNESS = 0.1
 
 
-def corridor(back: float, front: float | None) -> tuple[Wall, ...]:
+def corridor(
+    back: float, front: float | None, half_width: float = HALF_WIDTH, *, sides: bool = True, back_wall: bool = True
+) -> tuple[Wall, ...]:
     """Side walls from ``back`` to the end of the path, a back wall, and a front wall unless ``front`` is None."""
     end = front if front is not None else back + 40.0
     length = end - back
     t = WALL_THICKNESS / 2
-    walls = [
-        Wall((-HALF_WIDTH - t, back + length / 2), (t, length / 2 + 2 * t)),
-        Wall((HALF_WIDTH + t, back + length / 2), (t, length / 2 + 2 * t)),
-        Wall((0.0, back - t), (HALF_WIDTH + 2 * t, t)),
-    ]
+    walls = []
+    if sides:
+        walls += [
+            Wall((-half_width - t, back + length / 2), (t, length / 2 + 2 * t)),
+            Wall((half_width + t, back + length / 2), (t, length / 2 + 2 * t)),
+        ]
+    if back_wall:
+        walls.append(Wall((0.0, back - t), (half_width + 2 * t, t)))
     if front is not None:
-        walls.append(Wall((0.0, front + t), (HALF_WIDTH + 2 * t, t)))
+        walls.append(Wall((0.0, front + t), (half_width + 2 * t, t)))
     return tuple(walls)
 
 
 TRAINING = World(
     name="training",
     description="A forward path walled on all four sides; the goal ahead of the start, near the front wall.",
-    walls=corridor(back=-1.0, front=5.75),
+    corridor=Corridor(front=5.75),
     tags=("train",),
 )
 
 DYNAMIC_GOAL = World(
     name="dynamic-goal",
     description="A long walled path; the goal moves 3 m forward each time the car comes within the goal radius.",
-    walls=corridor(back=-1.0, front=None),
+    corridor=Corridor(),
     goal_advance=3.0,
     tags=("transfer",),
 )
@@ -105,7 +146,7 @@ BOUNDARY_FREE = World(
 CONTINUOUS_PATH = World(
     name="continuous-path",
     description="The training path with its front wall removed: the path goes on past the goal.",
-    walls=corridor(back=-1.0, front=None),
+    corridor=Corridor(),
     tags=("transfer",),
 )
 
@@ -119,3 +160,62 @@ def get_world(name: str) -> World:
         return WORLDS[name]
     except KeyError:
         raise ValueError(f"unknown world {name!r}; known worlds: {', '.join(WORLDS)}") from None
+
+
+WORLD_VARIATIONS = {
+    "goal_distance": "metres ahead of the start: a number or [low, high]",
+    "start_jitter": "[x, y] metres of uniform start offset",
+    "yaw_jitter": "radians of uniform start heading offset",
+    "half_width": "corridor half width (m)",
+    "front_wall": "y of the front wall's face (m from the nominal start), or none",
+    "back_wall": "true or false: the wall 1 m behind the start",
+    "side_walls": "true or false: the corridor's side walls",
+}
+"""What ``vary_world`` can change, with what each value means."""
+
+
+def vary_world(world: World, **variations) -> World:
+    """``world`` with some of ``WORLD_VARIATIONS`` changed (walls rebuilt); unknown keys are refused.
+
+    The walls follow the world's ``Corridor``; a world without one (boundary-free) gets a corridor
+    only when ``side_walls`` is true or a ``front_wall`` or ``back_wall`` is asked for.
+    """
+    unknown = sorted(set(variations) - set(WORLD_VARIATIONS))
+    if unknown:
+        raise ValueError(f"unknown world variation(s) {unknown}; known: {', '.join(WORLD_VARIATIONS)}")
+    fields = {k: variations[k] for k in ("goal_distance", "start_jitter", "yaw_jitter") if k in variations}
+    if "goal_distance" in fields:
+        value = fields["goal_distance"]
+        fields["goal_distance"] = (float(value),) * 2 if isinstance(value, int | float) else tuple(map(float, value))
+    if "start_jitter" in fields:
+        fields["start_jitter"] = tuple(map(float, fields["start_jitter"]))
+    for key, value in fields.items():
+        values = value if isinstance(value, tuple) else (value,)
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"world variation {key} must be finite, got {value}")
+    walls = {k: variations[k] for k in ("half_width", "front_wall", "back_wall", "side_walls") if k in variations}
+    if walls:
+        base = world.corridor
+        if base is None:
+            base = Corridor(back=None, front=None, sides=False)
+        front = walls.get("front_wall", base.front)
+        if isinstance(front, str):
+            if front.lower() != "none":
+                raise ValueError(f"front_wall must be a y in metres or 'none', got {front!r}")
+            front = None
+        back = base.back
+        if "back_wall" in walls:
+            back = -1.0 if _flag("back_wall", walls["back_wall"]) else None
+        sides = _flag("side_walls", walls["side_walls"]) if "side_walls" in walls else base.sides
+        half_width = float(walls.get("half_width", base.half_width))
+        fields["corridor"] = Corridor(half_width, back, None if front is None else float(front), sides)
+        fields["walls"] = ()
+    return replace(world, **fields)
+
+
+def _flag(name: str, value) -> bool:
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, str) and value.lower() in ("true", "false"):
+        return value.lower() == "true"
+    raise ValueError(f"world variation {name} must be true or false, got {value!r}")

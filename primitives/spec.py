@@ -40,6 +40,19 @@ class Condition:
 
 
 @dataclass(frozen=True)
+class TrainingSetup:
+    """Where a preset trains and on what reward: a world (or world distribution) and env arguments.
+
+    Attributes:
+        world: a world or world-distribution name (``envs.world_distribution.resolve_world``).
+        env_kwargs: keyword arguments of the primitive's ``make_env``, e.g. ``{"reward": "arrive"}``.
+    """
+
+    world: str
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class PrimitiveSpec:
     """One primitive: its world, objective, spaces, conditions and training presets.
 
@@ -63,6 +76,9 @@ class PrimitiveSpec:
         initiation: conditions under which the primitive may start (checked by the composer).
         presets: preset name -> algorithm -> learner config (resolved by the learners).
         sensor: the lidar's beams, field of view and range, for the manifest.
+        training: preset name -> ``TrainingSetup``; a preset without one trains in ``train_world``.
+        baseline: builds the primitive's scripted controller (``act(obs) -> action``), the floor a
+            learned version must beat and the warm-up policy of ``warmup="scripted"``; None if none.
     """
 
     name: str
@@ -85,6 +101,31 @@ class PrimitiveSpec:
     initiation: tuple[Condition, ...]
     presets: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     sensor: Mapping[str, Any] = field(default_factory=dict)
+    training: Mapping[str, TrainingSetup] = field(default_factory=dict)
+    baseline: Callable[[], Any] | None = None
+
+    def run_setup(
+        self,
+        preset: str,
+        world: str | None = None,
+        env_kwargs: Mapping[str, Any] | None = None,
+        max_episode_steps: int | None = None,
+    ) -> tuple[str, dict[str, Any], int]:
+        """A run's (world, env kwargs, episode limit): the preset's setup with explicit choices on top.
+
+        An unknown world is refused with the known ones; ``env_kwargs`` add to (and override) the
+        preset's.
+        """
+        setup = self.training.get(preset, TrainingSetup(self.train_world))
+        world = world or setup.world
+        known = list(dict.fromkeys([self.train_world, *(t.world for t in self.training.values()),
+                                    *self.transfer_worlds]))
+        if world not in known:
+            raise ValueError(f"primitive {self.name!r} has no world {world!r}; expected one of {', '.join(known)}")
+        steps = self.max_episode_steps if max_episode_steps is None else int(max_episode_steps)
+        if steps < 1:
+            raise ValueError(f"max_episode_steps must be >= 1, got {steps}")
+        return world, {**setup.env_kwargs, **dict(env_kwargs or {})}, steps
 
     def make(self, world: str | None = None, **kwargs) -> gym.Env:
         """The primitive's env in ``world`` (default: its training world) with its time limit."""

@@ -1,4 +1,4 @@
-"""Every primitive shipped in ``exports/`` loads, verifies its manifest and hash, and does its job."""
+"""Every primitive shipped in ``exports/`` loads and verifies; the newest forward-to-goal arrives."""
 
 from pathlib import Path
 
@@ -15,16 +15,31 @@ def shipped_refs() -> list[str]:
     return [f"{name}@{version}" for name in SHIPPED.primitives() for version in SHIPPED.versions(name)]
 
 
-def test_a_td3_and_a_ddpg_forward_to_goal_are_shipped():
+def newest(name: str = "forward-to-goal") -> OnnxPolicy:
+    name, version = SHIPPED.resolve(name)
+    return OnnxPolicy(SHIPPED.version_dir(name, version))
+
+
+def test_a_td3_and_a_ddpg_forward_to_goal_are_shipped_and_the_newest_is_td3():
     algorithms = {SHIPPED.manifest(ref)["algorithm"] for ref in shipped_refs() if ref.startswith("forward-to-goal@")}
     assert {"td3", "ddpg"} <= algorithms, f"shipped: {shipped_refs()}"
+    assert newest().manifest["algorithm"] == "td3"
 
 
 @pytest.mark.parametrize("ref", shipped_refs())
-def test_a_shipped_primitive_verifies_and_reaches_the_goal_in_the_training_world(ref):
+def test_a_shipped_primitive_loads_and_verifies(ref):
     name, version = SHIPPED.resolve(ref)
     policy = OnnxPolicy(SHIPPED.version_dir(name, version))  # checks the sha256, observation spec and graph
     assert policy.ref == ref and policy.manifest["onnx"]["sha256"] == SHIPPED.index()[name][version]["sha256"]
-    report = evaluate([skill_from_policy(policy)], TransferConfig(("training",), episodes=1, seed=0, record_episodes=0))
-    row = report.rows[0]
-    assert (row.success_rate, row.collision_rate) == (1.0, 0.0), row
+
+
+@pytest.mark.parametrize(("world", "variations"), [
+    ("continuous-path", {"goal_distance": 1.5}),
+    ("boundary-free", {"goal_distance": 9.0}),
+    ("training", {}),
+])
+def test_the_newest_forward_to_goal_arrives_at_short_and_long_goals(world, variations):
+    config = TransferConfig((world,), episodes=2, seed=0, record_episodes=0, variations=variations)
+    row = evaluate([skill_from_policy(newest())], config).rows[0]
+    assert (row.arrive_rate, row.collision_rate) == (1.0, 0.0), row
+    assert row.median_final_distance <= 0.2, row

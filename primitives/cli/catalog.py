@@ -116,6 +116,7 @@ def format_manifest(manifest: dict[str, Any], integrity: str) -> str:
             f"{sensor.get('min_range_m')}-{sensor.get('max_range_m')} m",
         ),
         ("  hash", obs["hash"]),
+        ("  goal value", f"obs[7] is the goal {manifest.get('goal_feature', 'distance')} (m)"),
         ("action", f"({action['size']},) {action['dtype']}: {bounds}"),
         ("initiation", _conditions(manifest["initiation"])),
         ("termination", _conditions(manifest["termination"])),

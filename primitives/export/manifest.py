@@ -18,6 +18,8 @@ seed              training seed
 training_steps    environment steps the exported actor was trained for (its evaluation's step)
 evaluation        the run's best/evaluation.json (mean_reward, std_reward, success_rate, ...)
 source_run        path, name, world, total_steps and the full config of the run
+goal_feature      what obs[7] holds for this actor: "distance" (the thesis's) or "signed-distance"
+                  (negative past the goal); optional, "distance" when absent (older exports)
 package_version   version of diffdrive-primitives that exported it
 onnx              file, sha256, opset, input and output names, parity (max |ort - torch|)
 """
@@ -115,6 +117,7 @@ def build_manifest(
             "total_steps": int(config["total_steps"]),
             "config": dict(config),
         },
+        "goal_feature": goal_feature_kind(spec, config),
         "package_version": package_version(),
         "onnx": {
             "file": ONNX_FILE,
@@ -125,6 +128,15 @@ def build_manifest(
             "parity": dict(parity),
         },
     }
+
+
+def goal_feature_kind(spec: PrimitiveSpec, config: Mapping[str, Any]) -> str:
+    """What the run's objective puts in the observation's goal value (``Objective.goal_feature_kind``)."""
+    env = spec.make_env(config["world"], **dict(config.get("env_kwargs", {})))
+    try:
+        return str(env.objective.goal_feature_kind)
+    finally:
+        env.close()
 
 
 def check_manifest(manifest: Any, where: str) -> dict[str, Any]:

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import inspect
+
 import gymnasium as gym
 
 from envs import DiffDriveEnv, World
-from primitives.forward_to_goal.objective import ANGULAR_THRESHOLD, ForwardToGoalObjective
+from primitives.forward_to_goal.objective import ANGULAR_THRESHOLD, ArriveObjective, ForwardToGoalObjective
 
 MAX_EPISODE_STEPS = 400
 """Episodes are truncated at 400 steps, as in the thesis's tests."""
+
+REWARDS = ("thesis", "arrive")
+"""The objectives ``make_env(reward=...)`` knows: the thesis's equations 1-5, or ``ArriveObjective``."""
 
 GYM_IDS: dict[str, str] = {
     "training": "DiffDrive/ForwardToGoal-v1",
@@ -25,10 +30,33 @@ def make_env(
     terminate_on_collision: bool = True,
     terminate_on_goal: bool = False,
     angular_threshold: float = ANGULAR_THRESHOLD,
+    reward: str = "thesis",
+    arrival_bonus: float = 1.0,
+    arrival_precision: float = 1.0,
+    effort_weight: float = 0.0,
     **env_kwargs,
 ) -> DiffDriveEnv:
-    """A ``DiffDriveEnv`` in ``world`` rewarded by the forward-to-goal objective (no time limit)."""
-    objective = ForwardToGoalObjective(terminate_on_collision, terminate_on_goal, angular_threshold)
+    """A ``DiffDriveEnv`` in ``world`` (a name, ``World`` or ``WorldDistribution``), no time limit.
+
+    ``reward`` picks the objective: ``"thesis"`` (equations 1-5, ``ForwardToGoalObjective``) or
+    ``"arrive"`` (``ArriveObjective``, the tuned preset's, with its ``arrival_bonus``,
+    ``arrival_precision`` and ``effort_weight``; it never ends an episode at the goal).
+    """
+    known = [name for name in inspect.signature(DiffDriveEnv).parameters if name not in ("world", "objective")]
+    unknown = sorted(set(env_kwargs) - set(known))
+    if unknown:
+        own = ["terminate_on_collision", "terminate_on_goal", "angular_threshold", "reward", "arrival_bonus",
+               "arrival_precision", "effort_weight"]
+        raise ValueError(f"unknown env argument(s) {unknown}; known: {', '.join(own + known)}")
+    if reward == "thesis":
+        objective = ForwardToGoalObjective(terminate_on_collision, terminate_on_goal, angular_threshold)
+    elif reward == "arrive":
+        objective = ArriveObjective(
+            terminate_on_collision, arrival_bonus, arrival_precision, effort_weight=effort_weight,
+            goal_radius=env_kwargs.get("goal_radius", 0.5),
+        )
+    else:
+        raise ValueError(f"unknown forward-to-goal reward {reward!r}; expected one of {', '.join(REWARDS)}")
     return DiffDriveEnv(world, objective, **env_kwargs)
 
 

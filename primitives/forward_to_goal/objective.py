@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from envs import Objective, Situation
+from primitives.outcome import REST_SPEED
 
 ANGULAR_THRESHOLD = 0.09
 """rad/s: above this summed |angular velocity| the angular component is -1 (equation 4)."""
@@ -63,3 +64,102 @@ class ForwardToGoalObjective(Objective):
     def goal_feature(self, s: Situation) -> float:
         """Planar distance from the base to the goal (m)."""
         return math.hypot(s.goal[0] - s.position[0], s.goal[1] - s.position[1])
+
+
+@dataclass
+class ArriveObjective(Objective):
+    r"""Arrive at the goal and stop there: equations 1 to 5 changed where they reward flying past it.
+
+    The thesis's reward pays forward speed along +y everywhere, the goal's neighbourhood included, so
+    a car that drives through the goal at full speed outscores one that stops on it (the shipped
+    thesis-preset DDPG scores 235 in the boundary-free world ending 10 m past its goal). This is the
+    ``tuned`` preset's reward; the thesis's own stays ``ForwardToGoalObjective``.
+
+    With d the planar distance to the goal, D its value at the start, r the goal radius, v the
+    planar velocity and v* = min(top speed, d / ``approach_time``) toward the goal:
+
+    | Component (``info`` key)    | Thesis   | Formula here                                       | Range        |
+    |-----------------------------|----------|----------------------------------------------------|--------------|
+    | ``reward_collision``        | (1) same | -1 if the car touched a wall this step, else 1     | {-1, 1}      |
+    | ``reward_closeness``        | (2)      | 1 - d / D, clipped                                 | [-1, 1]      |
+    | ``reward_linear_velocity``  | (3)      | 2 - 4 abs(v - v*) / top speed, clipped             | [-2, 2]      |
+    | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / 1 rad/s, clipped               | [-1, 1]      |
+    | ``reward_effort``           | new      | -w (throttle^2 + steering^2 / 4), w ``effort_weight`` | [-1.25 w, 0] |
+    | ``reward_arrival``          | new      | b (1 - d / r)^p at rest within r, else 0           | [0, b]       |
+    | reward                      | (5)      | sum of the six / 5                                 |              |
+
+    "At rest" is speed <= ``REST_SPEED``; b is ``arrival_bonus``, p ``arrival_precision``.
+
+    Its goal feature (``obs[7]``) is the planar distance signed: negative once the car is past the
+    goal along the task frame's +y (``goal_feature_kind = "signed-distance"``).
+
+    Why each change (evidence in ``benchmarks/results/forward_to_goal_skill.md``):
+    - (2) and (3) measure toward the goal, not along +y. (3) pays for driving at the velocity v*
+      that heads for the goal at top speed and slows in proportion to the distance over its last
+      ``approach_time`` x top speed metres (0.6 m): full marks at rest on the goal, none for flying
+      past it. A first version paid speed toward the goal outside the radius and charged any motion
+      inside it; its actors hovered just outside the radius, where the pay flipped sign.
+    - (4): the thesis's threshold of 0.09 rad/s on the summed angular speeds is crossed by the
+      chassis's pitch whenever the car accelerates, so the term is -1 on almost every moving step and
+      cancels the speed term: standing still was the learners' trap. Only turning (yaw) costs here.
+    - arrival: a reward for the state the skill promises, at rest on the goal; with
+      ``arrival_precision`` > 0 it grows toward the goal's centre (the closeness term alone pays
+      little for the last decimetres of a long approach).
+    - effort: a control cost, so that a car at rest holds still instead of dithering between full
+      throttle forward and back.
+    """
+
+    terminate_on_collision: bool = True
+    arrival_bonus: float = 1.0
+    arrival_precision: float = 1.0
+    approach_time: float = 0.6
+    effort_weight: float = 0.0
+    yaw_rate_scale: float = 1.0
+    goal_radius: float = 0.5
+
+    def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
+        """The six components and their sum / 5 for one step."""
+        collision = -1.0 if s.collided else 1.0
+        dx, dy = float(s.goal[0] - s.position[0]), float(s.goal[1] - s.position[1])
+        distance = math.hypot(dx, dy)
+        closeness = min(1.0, max(-1.0, 1.0 - distance / s.start_goal_distance))
+        vx, vy = float(s.linear_velocity[0]), float(s.linear_velocity[1])
+        wanted = min(s.top_speed, distance / self.approach_time) / max(distance, 1e-9)
+        error = math.hypot(vx - wanted * dx, vy - wanted * dy) / s.top_speed
+        linear = min(2.0, max(-2.0, 2.0 - 4.0 * error))
+        angular = min(1.0, max(-1.0, 1.0 - abs(float(s.angular_velocity[2])) / self.yaw_rate_scale))
+        at_rest = math.hypot(float(s.linear_velocity[0]), float(s.linear_velocity[1])) <= REST_SPEED
+        throttle, steering = (float(v) for v in s.action)
+        effort = -self.effort_weight * (throttle * throttle + 0.25 * steering * steering)
+        arrival = 0.0
+        if s.goal_reached and at_rest:
+            arrival = self.arrival_bonus * max(0.0, 1.0 - distance / self.goal_radius) ** self.arrival_precision
+        components = {
+            "collision": collision,
+            "closeness": closeness,
+            "linear_velocity": linear,
+            "angular_velocity": angular,
+            "effort": effort,
+            "arrival": arrival,
+        }
+        return (collision + closeness + linear + angular + effort + arrival) / 5.0, components
+
+    def terminated(self, s: Situation) -> bool:
+        """A collision ends the episode (by default)."""
+        return self.terminate_on_collision and s.collided
+
+    goal_feature_kind = "signed-distance"
+
+    def goal_feature(self, s: Situation) -> float:
+        """Planar distance from the base to the goal (m), negative once the car is past the goal along +y.
+
+        The thesis's unsigned distance cannot tell 1 m before the goal from 1 m past it: an actor that
+        overshoots by a few centimetres then reads "goal ahead" and drives on. The sign tells it.
+        """
+        return signed_goal_distance(s.position, s.goal)
+
+
+def signed_goal_distance(position, goal) -> float:
+    """Planar distance from ``position`` to ``goal`` (task frame, goal on +y), negative past the goal."""
+    distance = math.hypot(float(goal[0] - position[0]), float(goal[1] - position[1]))
+    return -distance if float(goal[1] - position[1]) < 0.0 else distance

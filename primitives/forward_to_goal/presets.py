@@ -1,5 +1,8 @@
 """The forward-to-goal primitive's training presets: ``thesis`` (tables 3 and 4) and ``tuned`` (ours).
 
+A preset is hyperparameters per algorithm (``PRESETS``) and a training setup (``TRAINING``): the
+thesis's world and reward, or ours.
+
 ``PRESETS[preset][algo]`` is a ``LearnerConfig``; every field can be overridden from the command
 line (``primitives train forward-to-goal --preset tuned --actor-lr 3e-4``).
 """
@@ -8,6 +11,7 @@ from __future__ import annotations
 
 from primitives.learners.config import LearnerConfig
 from primitives.learners.ppo.config import PPO_PRESETS
+from primitives.spec import TrainingSetup
 
 THESIS_TD3 = LearnerConfig(
     seed=0,
@@ -36,35 +40,48 @@ THESIS_DDPG = THESIS_TD3.replace(
 
 TUNED_TD3 = THESIS_TD3.replace(
     total_steps=100_000,
-    learning_starts=2_000,
+    learning_starts=10_000,
+    warmup="scripted",
+    prior_fraction=0.5,
+    batch_size=128,
     actor_lr=3e-4,
     critic_lr=3e-4,
-    gamma=0.995,
-    exploration_noise=0.5,
-    noise_theta=0.02,
+    exploration_noise=0.3,
+    noise_theta=0.15,
     normalize_obs=True,
+    encoder="goal-frame",
+    critic_layer_norm=True,
     hidden_dims=(64, 64),
-    policy_noise=0.1,
-    noise_clip=0.3,
 )
-"""Our TD3: learning rates 300x the thesis's, observation normalisation, a 2k-step warm-up, gamma
-0.995, strongly time-correlated exploration noise, gentler target smoothing (0.1, clipped at 0.3),
-64x64 networks (3x faster per update than 400x300 on two CPU cores), 100k steps.
+"""Our TD3, trained on ``TUNED_SETUP`` for 100k env steps:
 
-Evidence (``benchmarks/results/forward_to_goal.md``): with independent per-step noise every
-setting settled on standing still (160 per 400-step episode: equations 1-5 pay 0.4 per step for
-it, and any motion trips equation 4's 0.09 rad/s threshold). With correlated noise and gamma 0.995
-DDPG learns to drive to the goal and stop there; TD3 with its default smoothing (0.2, clip 0.5)
-learnt to reach the goal, then to hit the front wall, then fell back to standing still in 3 of 3
-seeds. With smoothing 0.1/0.3, 2 of 5 TD3 seeds learnt to drive to the goal (DDPG: 4 of 4); TD3
-remains the less reliable learner of the two in this world.
+- a 10k-step warm-up driven by the scripted controller plus the exploration noise, whose
+  transitions stay in the replay buffer as prior data: half of every batch is drawn from them
+  (RLPD's symmetric sampling, ``prior_fraction``);
+- the ``goal-frame`` observation encoder (``primitives.forward_to_goal.features``): goal, velocity
+  and lidar ranges in the car's frame, computed inside the actor from the 414 values;
+- LayerNorm in the critics, TD3's own target smoothing (0.2, clipped at 0.5), learning rates 300x
+  the thesis's, observation normalisation;
+- exploration noise of std 0.3 at every step, correlated over about 7 steps (0.3 s);
+- 64x64 networks (an update costs 4 ms on one core; 128x128 with batches of 256 cost 13 ms),
+  batches of 128.
+
+Evidence, run by run: ``benchmarks/results/forward_to_goal_skill.md``.
 """
 
-TUNED_DDPG = TUNED_TD3.replace(total_steps=150_000, policy_delay=1, n_critics=1, policy_noise=0.0)
-"""Our DDPG: the tuned TD3 values with DDPG's three settings, 150k steps."""
+TUNED_DDPG = TUNED_TD3.replace(policy_delay=1, n_critics=1, policy_noise=0.0)
+"""Our DDPG: the tuned TD3 values with DDPG's three settings."""
+
+TUNED_SETUP = TrainingSetup("varied", {"reward": "arrive", "effort_weight": 0.5})
+"""The tuned presets train on the ``varied`` world distribution (goals 1-10 m, walls near, far or
+absent, lidar noise and dropout, wheel grip) with ``ArriveObjective`` and its control cost; the
+thesis presets keep the training world and equations 1-5."""
 
 PRESETS = {
     "thesis": {"td3": THESIS_TD3, "ddpg": THESIS_DDPG, "ppo": PPO_PRESETS["thesis"]},
     "tuned": {"td3": TUNED_TD3, "ddpg": TUNED_DDPG, "ppo": PPO_PRESETS["tuned"]},
 }
 """Preset name -> algorithm -> hyperparameters."""
+
+TRAINING = {"thesis": TrainingSetup("training"), "tuned": TUNED_SETUP}
+"""Preset name -> where it trains and on what reward."""

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
+from primitives.forward_to_goal.controller import GoalSeekingController
 from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env
-from primitives.forward_to_goal.presets import PRESETS
+from primitives.forward_to_goal.presets import PRESETS, TRAINING
+from primitives.outcome import REST_SPEED
 from primitives.registry import register_primitive
 from primitives.spec import Condition, PrimitiveSpec
 
@@ -28,13 +30,18 @@ SPEC = register_primitive(
         frame="task frame: origin at the start of the step, +y toward the goal",
         control_rate_hz=1.0 / (4 * TIME_STEP),
         max_episode_steps=MAX_EPISODE_STEPS,
-        success=(Condition("goal_distance", "<=", 0.5, "base within the goal radius"),),
+        success=(
+            Condition("goal_distance", "<=", 0.5, "base within the goal radius"),
+            Condition("speed", "<=", REST_SPEED, "at rest there (m/s); success needs it to stay in the radius"),
+        ),
         termination=(Condition("collided", "==", 1.0, "touched a wall"),),
         initiation=(
             Condition("speed", "<=", 0.6, "trained from rest; starts at moderate speed at most (m/s)"),
             Condition("goal_bearing", "<=", GOAL_CONE, "goal ahead within the training cone (rad)"),
         ),
         presets=PRESETS,
+        training=TRAINING,
+        baseline=GoalSeekingController,
         sensor={"beams": 100, "field_of_view_deg": 270.0, "min_range_m": 0.25, "max_range_m": 8.0},
     )
 )

@@ -74,11 +74,23 @@ class ReplayBuffer:
         self.truncated[i, 0] = float(truncated)
         self.added += 1
 
-    def sample(self, batch_size: int) -> Batch:
-        """``batch_size`` transitions drawn uniformly with replacement from those stored."""
+    def sample(self, batch_size: int, prior_rows: int = 0, prior_share: float = 0.0) -> Batch:
+        """``batch_size`` transitions drawn uniformly with replacement from those stored.
+
+        With ``prior_share`` > 0, that share of the batch comes from the first ``prior_rows``
+        transitions (prior data, e.g. a scripted warm-up) and the rest from the later ones, as RLPD's
+        symmetric sampling; when either part is empty or overwritten, the draw is uniform over all.
+        """
         if self.added == 0:
             raise ValueError("cannot sample from an empty replay buffer; add transitions first")
-        idx = self.rng.integers(0, len(self), size=batch_size)
+        if prior_share > 0.0 and 0 < prior_rows < self.added <= self.capacity:
+            n_prior = int(round(batch_size * prior_share))
+            idx = np.concatenate([
+                self.rng.integers(0, prior_rows, size=n_prior),
+                self.rng.integers(prior_rows, self.added, size=batch_size - n_prior),
+            ])
+        else:
+            idx = self.rng.integers(0, len(self), size=batch_size)
         return Batch(
             torch.from_numpy(self.obs[idx]),
             torch.from_numpy(self.action[idx]),

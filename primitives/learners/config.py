@@ -5,6 +5,7 @@ from __future__ import annotations
 import ast
 import dataclasses
 import inspect
+import math
 import typing
 from dataclasses import dataclass
 from functools import cache
@@ -12,6 +13,10 @@ from typing import Any
 
 MATMUL_DTYPES = ("float32", "bfloat16")
 """Precisions the updates' matrix products may run in."""
+WARMUPS = ("random", "scripted")
+"""Warm-up policies: uniform random actions, or the primitive's scripted baseline with exploration noise."""
+_ADDED_FIELDS = {"warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity"}
+"""Fields added after a config format was fixed, with the value a config written before them meant."""
 
 
 @dataclass(frozen=True)
@@ -27,7 +32,11 @@ class LearnerConfig:
     total_steps: int = 200_000
     """environment steps of the whole run (table 4: TD3 200k, DDPG 250k)"""
     learning_starts: int = 10_000
-    """warm-up: steps of uniformly random actions before the first update (OBSERVATION)"""
+    """warm-up: steps of the warm-up policy's actions before the first update (OBSERVATION)"""
+    warmup: str = "random"
+    """warm-up policy: random (uniform actions) or scripted (the primitive's baseline plus exploration noise)"""
+    prior_fraction: float = 0.0
+    """share of every batch drawn from the warm-up's transitions (RLPD's symmetric sampling); 0: uniform"""
     buffer_size: int = 1_000_000
     """replay capacity in transitions; the oldest are overwritten first"""
     batch_size: int = 100
@@ -41,9 +50,9 @@ class LearnerConfig:
     critic_lr: float = 1e-6
     """Adam learning rate of the critics (table 4)"""
     exploration_noise: float = 0.1
-    """std of the Gaussian noise added to the actor's action while collecting (EXPLORE_NOISE)"""
+    """std of the Gaussian noise added to the actor's action while collecting, at every step (EXPLORE_NOISE)"""
     noise_theta: float = 1.0
-    """exploration noise n <- (1 - theta) n + N(0, std): 1 is independent per step (TD3), less is correlated"""
+    """noise correlation: lag-1 autocorrelation 1 - theta; 1 is independent per step (TD3), less wanders slower"""
     policy_noise: float = 0.2
     """std of the target policy smoothing noise; 0 turns smoothing off (NOISE)"""
     noise_clip: float = 0.5
@@ -54,6 +63,10 @@ class LearnerConfig:
     """Q-networks: 2 for TD3's clipped double-Q, 1 for DDPG"""
     hidden_dims: tuple[int, int] = (400, 300)
     """hidden layer widths of actor and critics (sections 4.6.3, 4.6.4)"""
+    encoder: str = "identity"
+    """fixed observation encoder in front of both networks (primitives.learners.encoders), part of the export"""
+    critic_layer_norm: bool = False
+    """LayerNorm (no learned scale) on the critics' hidden layers (RLPD's stabiliser)"""
     normalize_obs: bool = False
     """running mean/std observation normalisation, kept inside the actor (so exports take raw obs)"""
     eval_every: int = 5_000
@@ -84,6 +97,10 @@ class LearnerConfig:
         _check("hidden_dims", self.hidden_dims, ok, "two positive widths, e.g. 400,300")
         object.__setattr__(self, "hidden_dims", tuple(int(h) for h in self.hidden_dims))
         _check("matmul_dtype", self.matmul_dtype, self.matmul_dtype in MATMUL_DTYPES, f"one of {MATMUL_DTYPES}")
+        _check("warmup", self.warmup, self.warmup in WARMUPS, f"one of {WARMUPS}")
+        _check("prior_fraction", self.prior_fraction, 0.0 <= self.prior_fraction < 1.0, "in [0, 1)")
+        for name in ("gamma", "tau", "actor_lr", "critic_lr", "exploration_noise", "policy_noise", "noise_clip"):
+            _check(name, getattr(self, name), math.isfinite(getattr(self, name)), "a finite number")
 
     def replace(self, **overrides: Any) -> LearnerConfig:
         """A copy with some fields changed; an unknown name is refused with the known ones."""
@@ -102,6 +119,7 @@ class LearnerConfig:
     def from_dict(cls, data: dict[str, Any]) -> LearnerConfig:
         """Rebuild from ``to_dict`` output; unknown or missing names raise ValueError."""
         known = set(field_docs())
+        data = {**{k: v for k, v in _ADDED_FIELDS.items() if k in known}, **data}
         unknown, missing = sorted(set(data) - known), sorted(known - set(data))
         if unknown or missing:
             raise ValueError(f"hyperparameters do not match this version: unknown {unknown}, missing {missing}")

@@ -10,6 +10,7 @@ import numpy as np
 import torch
 
 from primitives.learners.networks import Actor
+from primitives.outcome import ArrivalTracker
 
 
 @dataclass(frozen=True)
@@ -21,8 +22,12 @@ class Evaluation:
         mean_reward, std_reward: over the episodes' total rewards.
         episode_rewards: each episode's total reward.
         episode_lengths: each episode's steps.
-        success_rate: share of episodes in which the goal was reached (``info["goal_reached"]``).
+        success_rate: share of episodes that arrived: came to rest within the goal radius and stayed
+            (``primitives.outcome.ArrivalTracker``, on ``info["goal_distance"]`` and ``info["speed"]``);
+            an env without those reports falls back to ``info["goal_reached"]`` at some step.
         collision_rate: share of episodes with a collision (``info["collided"]``).
+        pass_through_rate: share that entered the goal radius without arriving.
+        mean_final_distance: mean distance to the goal at the episodes' ends (m; NaN without it).
         seeds: the reset seed of each episode (the same at every evaluation of a run).
     """
 
@@ -34,6 +39,8 @@ class Evaluation:
     success_rate: float
     collision_rate: float
     seeds: list[int]
+    pass_through_rate: float = 0.0
+    mean_final_distance: float = float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready fields."""
@@ -42,10 +49,12 @@ class Evaluation:
 
 def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int) -> Evaluation:
     """Run ``actor`` deterministically for one episode per reset seed in ``seeds``."""
-    rewards, lengths, successes, collisions = [], [], [], []
+    rewards, lengths, successes, collisions, passes, finals = [], [], [], [], [], []
+    radius = float(getattr(env.unwrapped, "goal_radius", 0.5))
     for seed in seeds:
         obs, _ = env.reset(seed=int(seed))
-        total, length, reached, collided = 0.0, 0, False, False
+        total, length, reached = 0.0, 0, False
+        tracker = ArrivalTracker(radius)
         while True:
             with torch.no_grad():
                 action = actor(torch.as_tensor(obs).unsqueeze(0))[0].numpy()
@@ -53,13 +62,17 @@ def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int) -> Evaluat
             total += float(reward)
             length += 1
             reached = reached or bool(info.get("goal_reached", False))
-            collided = collided or bool(info.get("collided", False))
+            tracker.update(float(info.get("goal_distance", np.nan)), float(info.get("speed", np.nan)),
+                           bool(info.get("collided", False)))
             if terminated or truncated:
                 break
+        measured = "goal_distance" in info and "speed" in info
         rewards.append(total)
         lengths.append(length)
-        successes.append(reached)
-        collisions.append(collided)
+        successes.append(tracker.arrived if measured else reached)
+        passes.append(measured and tracker.outcome == "passed-through")
+        collisions.append(tracker.collided)
+        finals.append(tracker.final_distance)
     return Evaluation(
         step=int(step),
         mean_reward=float(np.mean(rewards)),
@@ -69,4 +82,6 @@ def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int) -> Evaluat
         success_rate=float(np.mean(successes)),
         collision_rate=float(np.mean(collisions)),
         seeds=[int(s) for s in seeds],
+        pass_through_rate=float(np.mean(passes)),
+        mean_final_distance=float(np.mean(finals)),
     )

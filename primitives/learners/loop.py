@@ -2,12 +2,14 @@
 
 Each environment step ``t``:
 
-1. act: uniformly random during the first ``learning_starts`` steps, then the actor plus Gaussian
-   noise (``exploration_noise``; correlated over time when ``noise_theta`` < 1, reset at each
-   episode start), clipped to [-1, 1];
+1. act: during the first ``learning_starts`` steps the warm-up policy (``warmup``: uniformly
+   random, or the primitive's scripted baseline plus the exploration noise), then the actor plus
+   Gaussian noise of std ``exploration_noise`` (``CorrelatedGaussianNoise``: correlated over time
+   when ``noise_theta`` < 1, restarted at each episode start), clipped to [-1, 1];
 2. update: once ``t >= learning_starts``, one update on a batch sampled from the transitions
-   stored before step ``t`` (the reference TD3 samples after storing ``t``; sampling first lets
-   the env step and the update be independent, and differs only in the newest transition);
+   stored before step ``t``, ``prior_fraction`` of it from the warm-up's (the reference TD3
+   samples after storing ``t``; sampling first lets the env step and the update be independent,
+   and differs only in the newest transition);
 3. step the env and store the transition (termination and truncation apart).
 
 With ``normalize_obs``, the running observation statistics are updated with each finished
@@ -50,6 +52,7 @@ from primitives.learners.checkpoint import (
 from primitives.learners.config import RunConfig
 from primitives.learners.env_worker import LocalEnv, SubprocessEnv, make_run_env
 from primitives.learners.evaluation import Evaluation, evaluate
+from primitives.learners.noise import CorrelatedGaussianNoise
 from primitives.learners.process import sigterm_as_interrupt, torch_threads
 from primitives.learners.resolve import build_algorithm
 from primitives.registry import get_spec
@@ -85,8 +88,8 @@ class OffPolicyTrainer:
         random.seed(hp.seed)
         np.random.seed(hp.seed)
         torch.manual_seed(hp.seed)
+        self.eval_env = make_run_env(config)  # first: a bad env argument fails here, in this process
         self.env = SubprocessEnv(config) if async_env else LocalEnv(config)
-        self.eval_env = make_run_env(config)
         self.action_dim = len(spec.action_low)
         self.algorithm = build_algorithm(config.algo, spec.obs_size, self.action_dim, hp)
         self.rng = np.random.default_rng(np.random.SeedSequence(hp.seed, spawn_key=(1,)))
@@ -105,7 +108,13 @@ class OffPolicyTrainer:
         self._obs: np.ndarray | None = None
         self._episode = _Episode()
         self._episode_obs: list[np.ndarray] = []
-        self._noise = np.zeros(self.action_dim)
+        self.noise = CorrelatedGaussianNoise(hp.exploration_noise, hp.noise_theta, self.action_dim, self.rng)
+        self.baseline = None
+        if hp.warmup == "scripted":
+            if spec.baseline is None:
+                raise ValueError(f"warmup 'scripted' needs a scripted baseline, and {spec.name!r} has none; "
+                                 "use warmup 'random'")
+            self.baseline = spec.baseline()
 
     # -- building ------------------------------------------------------------------------------
     @classmethod
@@ -205,12 +214,15 @@ class OffPolicyTrainer:
         if self._obs is None:
             self._obs = self.env.reset(seed=None if self.seeded else hp.seed)
             self.seeded, self._episode, self._episode_obs = True, _Episode(), []
-            self._noise = np.zeros(self.action_dim)
+            self.noise.reset()
         obs = self._obs
         self._episode_obs.append(obs)
         action = self._act(obs)
         self.env.step_async(action)
-        losses = self.algorithm.update(self.buffer.sample(hp.batch_size)) if self.step >= hp.learning_starts else None
+        losses = None
+        if self.step >= hp.learning_starts:
+            batch = self.buffer.sample(hp.batch_size, hp.learning_starts, hp.prior_fraction)
+            losses = self.algorithm.update(batch)
         next_obs, reward, terminated, truncated, info = self.env.step_wait()
         self.buffer.add(obs, action, reward, next_obs, terminated, truncated)
         self.step += 1
@@ -232,12 +244,13 @@ class OffPolicyTrainer:
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
         if self.step < self.hp.learning_starts:
-            return self.rng.uniform(-1.0, 1.0, self.action_dim).astype(np.float32)
-        with torch.no_grad():
-            action = self.algorithm.actor(torch.from_numpy(obs).unsqueeze(0))[0].numpy()
-        theta = self.hp.noise_theta
-        self._noise = (1.0 - theta) * self._noise + self.rng.normal(0.0, self.hp.exploration_noise, self.action_dim)
-        return np.clip(action + self._noise, -1.0, 1.0).astype(np.float32)
+            if self.baseline is None:
+                return self.rng.uniform(-1.0, 1.0, self.action_dim).astype(np.float32)
+            action = np.asarray(self.baseline.act(obs), dtype=np.float64)
+        else:
+            with torch.no_grad():
+                action = self.algorithm.actor(torch.from_numpy(obs).unsqueeze(0))[0].numpy()
+        return np.clip(action + self.noise(), -1.0, 1.0).astype(np.float32)
 
     def _evaluate(self) -> Evaluation:
         result = evaluate(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step)

@@ -48,17 +48,12 @@ def resolve_config(
 ) -> RunConfig:
     """A run config: the preset's hyperparameters with ``overrides`` (field name -> value) applied.
 
-    ``world`` and ``max_episode_steps`` default to the spec's training world and time limit.
+    ``world``, ``env_kwargs`` and ``max_episode_steps`` default to the preset's training setup
+    (``PrimitiveSpec.run_setup``).
     """
     spec = get_spec(primitive)
     hyperparameters = preset_config(primitive, algo, preset).replace(**overrides)
     if algo == "ddpg":
         check_ddpg_config(hyperparameters)
-    world = world or spec.train_world
-    known_worlds = (spec.train_world, *spec.transfer_worlds)
-    if world not in known_worlds:
-        raise ValueError(f"primitive {primitive!r} has no world {world!r}; expected one of {', '.join(known_worlds)}")
-    steps = spec.max_episode_steps if max_episode_steps is None else int(max_episode_steps)
-    if steps < 1:
-        raise ValueError(f"max_episode_steps must be >= 1, got {steps}")
-    return RunConfig(primitive, algo, preset, world, steps, hyperparameters, dict(env_kwargs or {}))
+    world, env_kwargs, steps = spec.run_setup(preset, world, env_kwargs, max_episode_steps)
+    return RunConfig(primitive, algo, preset, world, steps, hyperparameters, env_kwargs)

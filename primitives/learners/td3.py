@@ -10,7 +10,8 @@ One update, on a batch ``(s, a, r, s', terminated)``:
    every target moves ``target <- (1 - tau) target + tau online``.
 
 DDPG is this rule with one critic, ``policy_delay`` 1 and no smoothing (``primitives.learners.ddpg``).
-When the actor normalises observations, the critics see the same normalised observations.
+The critics read what the actor's layers read: the observation after the actor's encoder and
+normaliser.
 """
 
 from __future__ import annotations
@@ -43,10 +44,11 @@ class TD3(OffPolicyAlgorithm):
     def __init__(self, obs_dim: int, action_dim: int, config: LearnerConfig) -> None:
         self.config = config
         self.dtype = dtype = DTYPES[config.matmul_dtype]
-        self.actor = Actor(obs_dim, action_dim, config.hidden_dims, config.normalize_obs)
+        self.actor = Actor(obs_dim, action_dim, config.hidden_dims, config.normalize_obs, config.encoder)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.actor_target.normalizer = self.actor.normalizer  # one set of observation statistics
-        self.critic = Critic(obs_dim, action_dim, config.hidden_dims, config.n_critics)
+        features = self.actor.feature_dim
+        self.critic = Critic(features, action_dim, config.hidden_dims, config.n_critics, config.critic_layer_norm)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self._actor = Trained(_policy(self.actor), dtype, lr=config.actor_lr)
         self._critic = Trained(self.critic, dtype, lr=config.critic_lr)
@@ -57,8 +59,8 @@ class TD3(OffPolicyAlgorithm):
     def update(self, batch: Batch) -> Losses:
         """One TD3 update; returns the critic loss and, every ``policy_delay`` updates, the actor loss."""
         c, dtype = self.config, self.dtype
-        obs = self.actor.normalizer(batch.obs).to(dtype)
-        next_obs = self.actor.normalizer(batch.next_obs).to(dtype)
+        obs = self.actor.features(batch.obs).to(dtype)
+        next_obs = self.actor.features(batch.next_obs).to(dtype)
 
         with torch.no_grad():
             next_action = self._actor_target.module(next_obs).float()

@@ -88,6 +88,7 @@ def save_actor(actor: Actor, path: str | Path) -> None:
             "action_dim": actor.action_dim,
             "hidden_dims": list(actor.hidden_dims),
             "normalize_obs": actor.normalize_obs,
+            "encoder": actor.encoder_name,
             "state_dict": actor.state_dict(),
         },
     )
@@ -100,7 +101,8 @@ def load_actor(path: str | Path) -> Actor:
         raise FileNotFoundError(f"no actor file at {path}")
     try:
         blob = torch.load(path, map_location="cpu", weights_only=True)
-        actor = Actor(blob["obs_dim"], blob["action_dim"], tuple(blob["hidden_dims"]), blob["normalize_obs"])
+        actor = Actor(blob["obs_dim"], blob["action_dim"], tuple(blob["hidden_dims"]), blob["normalize_obs"],
+                      blob.get("encoder", "identity"))
         actor.load_state_dict(blob["state_dict"])
     except Exception as error:  # torch raises many types for a damaged file
         raise ValueError(f"actor file {path} is corrupt or not an actor saved by save_actor: {error}") from error

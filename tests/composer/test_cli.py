@@ -87,3 +87,21 @@ def test_demo_prefers_the_latest_td3_export_over_a_newer_ddpg_one(tmp_path, monk
     assert asked == ["2"] and skill.ref == "forward-to-goal@2" and note.startswith("using the exported primitive")
     assert cli.latest_version_by("forward-to-goal", "ddpg") == "3"
     assert cli.latest_version_by("forward-to-goal", "ppo") is None
+
+
+def test_evaluate_refuses_an_unknown_variation_before_running(tmp_path):
+    with pytest.raises(ValueError, match="known keys: goal_distance"):
+        run("evaluate", "forward-to-goal@scripted", "--set", "walls=none", "--out", str(tmp_path / "ev"))
+    assert not (tmp_path / "ev").exists()
+
+
+def test_evaluate_applies_variations_from_set_and_a_file(tmp_path, capsys):
+    variations = tmp_path / "v.toml"
+    variations.write_text("goal_distance = 2.0\n")
+    out = tmp_path / "ev"
+    assert run("evaluate", "forward-to-goal@scripted", "--worlds", "boundary-free", "--episodes", "1",
+               "--episode-steps", "150", "--variations", str(variations), "--set", "wheel_friction=0.8",
+               "--out", str(out)) == 0
+    data = json.loads((out / "transfer.json").read_text())
+    assert data["config"]["variations"] == {"goal_distance": 2.0, "wheel_friction": 0.8}
+    assert data["rows"][0]["arrive_rate"] == 1.0 and data["episodes"][0]["final_distance"] < 0.2

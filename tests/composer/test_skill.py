@@ -43,7 +43,7 @@ def test_refs_and_the_scripted_skill():
         parse_ref("forward-to-goal@")
     scripted = scripted_skill()
     assert scripted.ref == "forward-to-goal@scripted" and scripted.initiation == SPEC.initiation
-    with pytest.raises(ValueError, match="no scripted controller for 'turn'"):
+    with pytest.raises(ValueError, match="unknown primitive 'turn'"):
         scripted_skill("turn")
 
 

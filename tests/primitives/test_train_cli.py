@@ -71,3 +71,11 @@ def test_sigterm_leaves_an_interrupted_run_that_resumes_to_the_end(tmp_path):
 
     assert main(["train", "--resume", str(out), "--no-progress", "--sync-env"]) == 0
     assert json.loads((out / "status.json").read_text())["state"] == "finished"
+
+
+def test_an_unknown_env_argument_or_an_infinite_rate_is_refused_before_any_run_exists(tmp_path, capsys):
+    assert main(["train", "--out", str(tmp_path / "x"), *SMALL, "--env", "bogus=1"]) == 2
+    assert "unknown env argument(s) ['bogus']; known: " in capsys.readouterr().err
+    assert main(["train", "--out", str(tmp_path / "y"), *SMALL, "--actor-lr", "inf"]) == 2
+    assert "actor_lr must be a finite number, got inf" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()

@@ -1,0 +1,242 @@
+r"""The forward-to-goal skill, judged as a skill: every seed of a preset in every world, and at held-out variations.
+
+For each group of finished runs (``--group NAME=GLOB``, e.g. ``tuned=runs/skill/td3-tuned-s*``) it
+evaluates every run's best actor (``best/actor.pt``) in the four worlds (50 episodes of 400 steps,
+guard off) and in held-out variations of them (``HELD_OUT``: corridors, walls, grip and sensor noise
+outside the training distribution), beside the scripted controller. It reports, per seed and as
+worst and mean over seeds: arrive rate, collision rate, goals reached (dynamic goal) and the
+thesis's reward (equations 1-5); per run: env steps and wall-clock minutes (from the run
+directory's timestamps). The first group is the shipped preset, the others are its ablations.
+
+    .venv/bin/python benchmarks/skill_report.py --group tuned='runs/skill/td3-tuned-s*' \\
+        [--group no-scripted-warmup='runs/skill/td3-random-warmup-s*' ...] [--episodes 50]
+        [--side-episodes 20] [--jobs 2] [--out benchmarks/results]
+
+Writes ``OUT/forward_to_goal_skill.json`` (every figure) and ``OUT/forward_to_goal_skill.md`` (the
+tables) and prints the tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from composer.report import markdown_table
+from composer.skill import Skill, scripted_skill
+from composer.transfer import TransferConfig, evaluate
+from primitives import get_spec
+from primitives.atomic import atomic_write_json, atomic_write_text
+from primitives.export.manifest import goal_feature_kind
+from primitives.runs.layout import RunLayout, load_actor
+from primitives.runs.metrics import read_metrics
+
+WORLDS = ("training", "dynamic-goal", "boundary-free", "continuous-path")
+THESIS_TABLE_5 = {"dynamic-goal": 241.38, "boundary-free": 238.72, "continuous-path": 238.60}
+"""The thesis's TD3 average rewards in its unseen worlds (table 5)."""
+HELD_OUT = {
+    "goal 10 m, no front wall": ("continuous-path", {"goal_distance": 10.0}),
+    "goal 1 m, wall 0.5 m past it": ("training", {"goal_distance": 1.0, "front_wall": 1.5}),
+    "narrow corridor (1.1 m)": ("continuous-path", {"half_width": 0.55, "goal_distance": [2.0, 8.0]}),
+    "wide corridor (6 m)": ("continuous-path", {"half_width": 3.0, "goal_distance": [2.0, 8.0]}),
+    "low grip (0.45x)": ("boundary-free", {"wheel_friction": 0.45, "goal_distance": [2.0, 8.0]}),
+    "noisy lidar (5 cm, 10% dropout)": ("continuous-path", {"lidar_noise_std": 0.05, "lidar_dropout": 0.1,
+                                                             "goal_distance": [2.0, 8.0]}),
+}
+"""Worlds outside the training distribution (``envs.world_distribution.VARIED``)."""
+
+
+class TorchPolicy:
+    """A run's best actor behind the composer's ``Policy`` protocol (no export needed)."""
+
+    def __init__(self, run_dir: Path) -> None:
+        self.actor = load_actor(RunLayout(run_dir).best_actor).eval()
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """Actions ``(2,)`` for one observation ``(414,)``."""
+        with torch.no_grad():
+            return self.actor(torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1))[0].numpy()
+
+
+def run_skill(run_dir: str | None) -> Skill:
+    spec = get_spec("forward-to-goal")
+    if run_dir is None:
+        return scripted_skill()
+    name = Path(run_dir).name
+    config = json.loads((Path(run_dir) / "config.json").read_text())
+    return Skill("forward-to-goal", name, TorchPolicy(Path(run_dir)), str(config["algo"]).upper(), spec.initiation,
+                 spec.success, goal_feature=goal_feature_kind(spec, config))
+
+
+def evaluate_one(job: tuple[str | None, str, str, dict, int]) -> dict:
+    run_dir, label, world, variations, episodes = job
+    torch.set_num_threads(1)
+    row = evaluate([run_skill(run_dir)], TransferConfig((world,), episodes, 0, 400, False, 0, variations)).rows[0]
+    return {"run": run_dir or "scripted", "case": label, "world": world, "variations": variations,
+            "arrive_rate": row.arrive_rate, "pass_through_rate": row.pass_through_rate,
+            "collision_rate": row.collision_rate, "goals_reached": row.mean_goals_reached,
+            "final_distance": row.median_final_distance, "thesis_reward": row.average_reward,
+            "steps_to_arrive": row.mean_steps_to_arrive}
+
+
+def run_cost(run_dir: Path) -> dict:
+    config = json.loads((run_dir / "config.json").read_text())
+    status = json.loads((run_dir / "status.json").read_text())
+    seconds = (run_dir / "status.json").stat().st_mtime - (run_dir / "config.json").stat().st_mtime
+    return {"env_steps": int(config["total_steps"]), "minutes": seconds / 60.0, "state": status["state"],
+            "seed": int(config["seed"]), "best_step": (status.get("best") or {}).get("step")}
+
+
+def finished_runs(pattern: str) -> list[Path]:
+    runs = []
+    for path in sorted(glob.glob(pattern)):
+        status = Path(path) / "status.json"
+        if status.is_file() and json.loads(status.read_text()).get("state") == "finished":
+            runs.append(Path(path))
+    return runs
+
+
+def learning_rows(name: str, runs: list[Path]) -> list[list[str]]:
+    """One row per run from its own training evaluations (10 episodes of its training distribution)."""
+    rows = []
+    for run in runs:
+        ev = read_metrics(run / "metrics")["evaluations"]
+        if not len(ev["step"]):
+            continue
+        arrive, collide, steps = ev["success_rate"], ev["collision_rate"], ev["step"]
+        good = np.nonzero((arrive >= 0.9) & (collide == 0.0))[0]
+        tail = arrive[-4:]
+        rows.append([name, run.name, f"{int(steps[-1])}", f"{100 * arrive.max():.0f}%",
+                     f"{100 * tail.mean():.0f}%", f"{int(steps[good[0]])}" if len(good) else "never"])
+    return rows
+
+
+def progression(groups: dict[str, list[Path]]) -> str:
+    """The learning table of every run in ``groups`` (variants of the recipe, in the order given)."""
+    rows = [row for name, runs in groups.items() for row in learning_rows(name, runs)]
+    headers = ["Variant", "Run", "Steps", "Best arrive rate", "Mean of last 4 evaluations",
+               "First evaluation with >= 90% arrived, no collision"]
+    return markdown_table(headers, rows)
+
+
+def cases() -> dict[str, tuple[str, dict]]:
+    return {**{w: (w, {}) for w in WORLDS}, **HELD_OUT}
+
+
+def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, jobs: int) -> list[dict]:
+    """Every (run, case) result; the other groups (ablations) only in the four worlds.
+
+    The first group and the scripted controller get ``episodes`` per world, held-out cases and
+    ablations ``side_episodes``.
+    """
+    first = next(iter(groups))
+
+    def count(name: str, label: str) -> int:
+        return episodes if (label in WORLDS and name in (first, "scripted")) else side_episodes
+
+    work = [(None, label, world, var, count("scripted", label)) for label, (world, var) in cases().items()]
+    for name, runs in groups.items():
+        for run in runs:
+            for label, (world, var) in cases().items():
+                if label in WORLDS or name == first:
+                    work.append((str(run), label, world, var, count(name, label)))
+    with ProcessPoolExecutor(jobs) as pool:
+        return list(pool.map(evaluate_one, work))
+
+
+def _cell(rows: list[dict], dynamic: bool) -> str:
+    if not rows:
+        return "-"
+    arrive = [r["goals_reached"] if dynamic else 100 * r["arrive_rate"] for r in rows]
+    crash = [100 * r["collision_rate"] for r in rows]
+    reward = [r["thesis_reward"] for r in rows]
+    unit = "" if dynamic else "%"
+    if len(rows) == 1:
+        return f"{arrive[0]:.1f}{unit} / {crash[0]:.0f}% / {reward[0]:.1f}"
+    worst = min(range(len(rows)), key=lambda i: (arrive[i], -crash[i]))
+    return (f"{np.mean(arrive):.1f}{unit} (worst {arrive[worst]:.1f}{unit}) / {np.mean(crash):.0f}% "
+            f"(worst {max(crash):.0f}%) / {np.mean(reward):.1f} (worst {min(reward):.1f})")
+
+
+def tables(results: list[dict], groups: dict[str, list[Path]], costs: dict[str, dict]) -> str:
+    by_run: dict[str, list[dict]] = {}
+    for r in results:
+        by_run.setdefault(r["run"], []).append(r)
+    first = next(iter(groups))
+    lines = []
+    headers = ["World", "Scripted controller", *[f"{name} ({len(runs)} seeds)" for name, runs in groups.items()],
+               "Thesis TD3 (table 5)"]
+    rows = []
+    for label in cases():
+        if label not in WORLDS and label not in {r["case"] for r in results if r["run"] != "scripted"}:
+            continue
+        dynamic = label == "dynamic-goal"
+        row = [label, _cell([r for r in by_run["scripted"] if r["case"] == label], dynamic)]
+        for runs in groups.values():
+            row.append(_cell([r for run in runs for r in by_run.get(str(run), []) if r["case"] == label], dynamic))
+        row.append(f"{THESIS_TABLE_5[label]:.2f}" if label in THESIS_TABLE_5 else "-")
+        rows.append(row)
+    lines += ["## Every world, every seed", "",
+              "Each cell: arrive rate (dynamic goal: goals reached per episode) / collision rate / thesis reward "
+              "(equations 1-5), mean over seeds with the worst seed in brackets.", "",
+              markdown_table(headers, rows), ""]
+
+    seed_rows = []
+    for run in groups[first]:
+        cost = costs[str(run)]
+        cells = [_cell([r for r in by_run[str(run)] if r["case"] == label], label == "dynamic-goal")
+                 for label in cases() if any(r["case"] == label for r in by_run[str(run)])]
+        seed_rows.append([run.name, str(cost["env_steps"]), f"{cost['minutes']:.1f}", str(cost["best_step"]), *cells])
+    labels = [label for label in cases() if any(r["case"] == label for r in by_run[str(groups[first][0])])]
+    lines += [f"## {first}: each seed", "",
+              markdown_table(["Run", "Env steps", "Minutes", "Best at step", *labels], seed_rows), ""]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--group", action="append", required=True, metavar="NAME=GLOB")
+    parser.add_argument("--variant", action="append", default=[], metavar="NAME=GLOB",
+                        help="runs shown only by their training evaluations (earlier versions of the recipe)")
+    parser.add_argument("--episodes", type=int, default=50, help="episodes per world, first group and scripted")
+    parser.add_argument("--side-episodes", type=int, default=20, help="episodes per held-out case and ablation")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
+    args = parser.parse_args()
+    groups: dict[str, list[Path]] = {}
+    for entry in args.group:
+        name, sep, pattern = entry.partition("=")
+        if not sep:
+            raise SystemExit(f"--group expects NAME=GLOB, got {entry!r}")
+        groups[name] = finished_runs(pattern)
+        if not groups[name]:
+            raise SystemExit(f"group {name!r}: no finished run matches {pattern!r}")
+    costs = {str(run): run_cost(run) for runs in groups.values() for run in runs}
+    results = gather(groups, args.episodes, args.side_episodes, args.jobs)
+    variants = {name: sorted(Path(p) for p in glob.glob(pattern))
+                for name, _, pattern in (v.partition("=") for v in args.variant)}
+    text = tables(results, groups, costs) + "\n## Learning, run by run (training evaluations)\n\n" + progression(
+        {**groups, **variants}) + "\n"
+    args.out.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(args.out / "forward_to_goal_skill.json", {
+        "episodes": args.episodes, "side_episodes": args.side_episodes,
+        "groups": {k: [str(r) for r in v] for k, v in groups.items()},
+        "costs": costs, "held_out": {k: {"world": w, "variations": v} for k, (w, v) in HELD_OUT.items()},
+        "results": results})
+    atomic_write_text(args.out / "forward_to_goal_skill.md", (
+        "# Forward-to-goal as a skill: arrive and stop, every world, every seed\n\n"
+        f"{args.episodes} episodes of 400 steps per world and run for the first group and the scripted controller, "
+        f"{args.side_episodes} per held-out case and per world for the other groups; seeds 0 and up, safety guard off. "
+        "Made by `.venv/bin/python benchmarks/skill_report.py "
+        + " ".join([*(f"--group '{g}'" for g in args.group), *(f"--variant '{v}'" for v in args.variant)])
+        + "`.\n\n" + text))
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,230 @@
+"""Worlds drawn per episode: a distribution of corridors, goals, sensors and grip, declared as data.
+
+A ``WorldDistribution`` is to training what a ``World`` is to a test: the arena, except that every
+reset draws a new one from the reset's seed. It covers the family the thesis's four worlds belong to
+(a corridor with or without side, back and front walls, a goal ahead) and widens every parameter,
+so a primitive cannot learn one world's cues (where the front wall stops it) instead of the goal.
+
+Walls are four long boxes made once per env (left, right, back, front) and moved into place at each
+reset; an absent wall is parked far outside the lidar's range. Every draw comes from the env's
+``np_random`` in a fixed order, so an episode depends only on its reset seed and actions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+Range = tuple[float, float]
+
+
+def _check_range(owner: str, name: str, value: Range, low: float, high: float = math.inf) -> None:
+    lo, hi = value
+    if not (math.isfinite(lo) and math.isfinite(hi) and low <= lo <= hi <= high):
+        raise ValueError(f"{owner}: {name} must be a range {low} <= low <= high <= {high}, got {value}")
+
+
+def _check_probability(owner: str, name: str, value: float) -> None:
+    if not (math.isfinite(value) and 0.0 <= value <= 1.0):
+        raise ValueError(f"{owner}: {name} must be a probability in [0, 1], got {value}")
+
+
+@dataclass(frozen=True)
+class EpisodeLayout:
+    """One episode's draw: the corridor, the start, the goal, the sensor and the grip.
+
+    Attributes:
+        half_width: corridor half width (m); the corridor's axis is world +y through x = 0.
+        side_walls, back_wall: whether those walls stand.
+        front_wall: world y of the front wall's inner face (m), or None.
+        start: (x, y) world start position; the start heading is ``yaw`` (radians, world).
+        goal: (x, y) world goal position.
+        lidar_noise_std, lidar_dropout: the lidar's range noise (m) and dropout probability.
+        wheel_friction: multiplier of the URDF wheels' lateral friction.
+    """
+
+    half_width: float
+    side_walls: bool
+    back_wall: bool
+    front_wall: float | None
+    start: tuple[float, float]
+    yaw: float
+    goal: tuple[float, float]
+    lidar_noise_std: float
+    lidar_dropout: float
+    wheel_friction: float
+
+
+@dataclass(frozen=True)
+class WorldDistribution:
+    """A family of corridor worlds; ``sample(rng)`` draws one episode's ``EpisodeLayout``.
+
+    Every range is drawn uniformly; every probability decides one wall. The goal lies
+    ``goal_distance`` ahead along the corridor from the start, shifted ``goal_lateral`` sideways (but
+    kept ``CLEARANCE`` from the side walls); the start sits ``start_lateral`` from the corridor's axis
+    (kept as clear) and faces the goal within ``yaw_jitter`` radians.
+    """
+
+    name: str
+    description: str
+    goal_distance: Range = (1.0, 10.0)
+    """metres from the start to the goal along the corridor"""
+    goal_lateral: Range = (-0.5, 0.5)
+    """metres the goal sits beside the corridor's axis"""
+    half_width: Range = (0.6, 2.5)
+    """corridor half width (m)"""
+    side_walls: float = 0.75
+    """probability that both side walls stand"""
+    back_wall: float = 0.75
+    """probability that the back wall stands (1 m behind the start)"""
+    front_wall: float = 0.5
+    """probability that a front wall stands past the goal"""
+    front_gap: Range = (0.6, 4.0)
+    """metres from the goal to the front wall's face, when it stands"""
+    start_lateral: Range = (-0.4, 0.4)
+    """metres the start sits beside the corridor's axis"""
+    yaw_jitter: float = 0.45
+    """radians: the start heading is the goal's direction plus a uniform offset within this"""
+    lidar_noise_std: Range = (0.0, 0.03)
+    """the episode's lidar range noise std (m)"""
+    lidar_dropout: Range = (0.0, 0.05)
+    """the episode's probability that a ray reports no hit"""
+    wheel_friction: Range = (0.6, 1.4)
+    """the episode's wheel friction multiplier (1 = the URDF's)"""
+    tags: tuple[str, ...] = field(default=("train",))
+
+    CLEARANCE = 0.35
+    """metres kept between the side walls and the start or the goal (the car is 0.46 x 0.32 m)"""
+
+    def __post_init__(self) -> None:
+        owner = f"world distribution {self.name!r}"
+        _check_range(owner, "goal_distance", self.goal_distance, 0.1)
+        _check_range(owner, "goal_lateral", self.goal_lateral, -math.inf)
+        _check_range(owner, "half_width", self.half_width, self.CLEARANCE + 0.05)
+        _check_range(owner, "front_gap", self.front_gap, 0.3)
+        _check_range(owner, "start_lateral", self.start_lateral, -math.inf)
+        _check_range(owner, "lidar_noise_std", self.lidar_noise_std, 0.0)
+        _check_range(owner, "lidar_dropout", self.lidar_dropout, 0.0, 1.0)
+        _check_range(owner, "wheel_friction", self.wheel_friction, 0.05)
+        for name in ("side_walls", "back_wall", "front_wall"):
+            _check_probability(owner, name, getattr(self, name))
+        if not (math.isfinite(self.yaw_jitter) and 0.0 <= self.yaw_jitter < math.pi / 2):
+            raise ValueError(f"{owner}: yaw_jitter must be in [0, pi/2) radians, got {self.yaw_jitter}")
+
+    def with_overrides(self, **overrides) -> WorldDistribution:
+        """A copy with some fields replaced; unknown names are refused with the known ones."""
+        known = {f.name for f in fields(self)}
+        unknown = sorted(set(overrides) - known)
+        if unknown:
+            raise ValueError(f"world distribution {self.name!r} has no field(s) {unknown}; known: {sorted(known)}")
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        for key, value in overrides.items():
+            if isinstance(values[key], tuple) and isinstance(value, int | float):
+                value = (float(value), float(value))
+            values[key] = tuple(value) if isinstance(value, list) else value
+        return WorldDistribution(**values)
+
+    def sample(self, rng: np.random.Generator) -> EpisodeLayout:
+        """One episode's layout, drawn from ``rng`` (always the same number of draws, in the same order)."""
+        u = rng.uniform(size=13)
+
+        def pick(r: Range, v: float) -> float:
+            return r[0] + (r[1] - r[0]) * float(v)
+
+        half_width = pick(self.half_width, u[0])
+        side_walls = bool(u[1] < self.side_walls)
+        back_wall = bool(u[2] < self.back_wall)
+        front = bool(u[3] < self.front_wall)
+        free = half_width - self.CLEARANCE if side_walls else math.inf
+        start_x = float(np.clip(pick(self.start_lateral, u[4]), -free, free))
+        goal_x = float(np.clip(pick(self.goal_lateral, u[5]), -free, free))
+        ahead = pick(self.goal_distance, u[6])
+        goal = (goal_x, ahead)
+        front_wall = ahead + pick(self.front_gap, u[7]) if front else None
+        heading = math.atan2(ahead, goal_x)
+        yaw = heading + (2.0 * float(u[8]) - 1.0) * self.yaw_jitter
+        return EpisodeLayout(
+            half_width=half_width, side_walls=side_walls, back_wall=back_wall, front_wall=front_wall,
+            start=(start_x, 0.0), yaw=yaw, goal=goal,
+            lidar_noise_std=pick(self.lidar_noise_std, u[9]), lidar_dropout=pick(self.lidar_dropout, u[10]),
+            wheel_friction=pick(self.wheel_friction, u[11]),
+        )
+
+
+BACK_GAP = 1.0
+"""metres from the start to the back wall's face."""
+_THICK = 0.05  # half thickness of a wall (m)
+_SIDE_HALF_LENGTH = 30.0
+_CROSS_HALF_WIDTH = 6.0
+_HEIGHT = 0.5
+_PARKED = 500.0  # an absent wall stands this far away, beyond the lidar's 8 m
+
+
+class MovableWalls:
+    """Four static boxes (left, right, back, front) placed anew at each reset to realise a layout."""
+
+    def __init__(self, client) -> None:
+        self._p = client
+        color = [0.55, 0.55, 0.6, 1]
+        side = [_THICK, _SIDE_HALF_LENGTH, _HEIGHT / 2]
+        cross = [_CROSS_HALF_WIDTH, _THICK, _HEIGHT / 2]
+        self.bodies = tuple(
+            client.createMultiBody(
+                0,
+                client.createCollisionShape(client.GEOM_BOX, halfExtents=half),
+                client.createVisualShape(client.GEOM_BOX, halfExtents=half, rgbaColor=color),
+                [_PARKED + 20.0 * i, _PARKED, _HEIGHT / 2],
+            )
+            for i, half in enumerate((side, side, cross, cross))
+        )
+
+    def place(self, layout: EpisodeLayout) -> None:
+        """Move the walls to ``layout``'s corridor (absent ones far away)."""
+        w, z = layout.half_width + _THICK, _HEIGHT / 2
+        side_y = -BACK_GAP + _SIDE_HALF_LENGTH - 2 * _THICK
+        where = [
+            (-w, side_y) if layout.side_walls else None,
+            (w, side_y) if layout.side_walls else None,
+            (0.0, -BACK_GAP - _THICK) if layout.back_wall else None,
+            (0.0, layout.front_wall + _THICK) if layout.front_wall is not None else None,
+        ]
+        for i, (body, xy) in enumerate(zip(self.bodies, where, strict=True)):
+            x, y = xy if xy is not None else (_PARKED + 20.0 * i, _PARKED)
+            self._p.resetBasePositionAndOrientation(body, [x, y, z], [0, 0, 0, 1])
+
+    def boxes(self) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
+        """Each standing wall as (centre, half extents) in world coordinates (for drawing)."""
+        out = []
+        for body in self.bodies:
+            centre = self._p.getBasePositionAndOrientation(body)[0]
+            if abs(centre[1] - _PARKED) < 1.0:
+                continue
+            half = self._p.getCollisionShapeData(body, -1)[0][3]
+            out.append((tuple(centre), tuple(h / 2 for h in half)))
+        return out
+
+
+VARIED = WorldDistribution(
+    name="varied",
+    description="Corridors 1.2-5 m wide or no walls, a goal 1-10 m ahead, front wall near, far or absent, "
+    "lidar noise and dropout, wheel grip 0.6-1.4x: forward-to-goal's training distribution.",
+)
+
+WORLD_DISTRIBUTIONS: dict[str, WorldDistribution] = {VARIED.name: VARIED}
+"""Every world distribution by name."""
+
+
+def resolve_world(world):
+    """A ``World`` or ``WorldDistribution`` by name (or as given), or a ValueError listing every name."""
+    from envs.worlds import WORLDS, World
+
+    if isinstance(world, World | WorldDistribution):
+        return world
+    if world in WORLDS:
+        return WORLDS[world]
+    if world in WORLD_DISTRIBUTIONS:
+        return WORLD_DISTRIBUTIONS[world]
+    known = ", ".join([*WORLDS, *WORLD_DISTRIBUTIONS])
+    raise ValueError(f"unknown world {world!r}; known worlds: {known}")

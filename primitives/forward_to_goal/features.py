@@ -1,0 +1,62 @@
+"""``goal-frame``: forward-to-goal's observation seen from the car, for its tuned networks.
+
+The thesis's observation gives the goal only as a distance and the car's pose in the task frame
+(goal on the +y axis), and the lidar twice: as hit fractions and as hit points in task-frame
+coordinates, which change with where the world's walls happen to be. The encoder keeps what a
+goal-reaching controller needs, in the car's own frame, computed from those 414 values:
+
+| Output | Meaning                                                                  | Unit  |
+|--------|--------------------------------------------------------------------------|-------|
+| 0      | goal ahead of the nose (body-frame x of the goal)                        | m     |
+| 1      | goal to the left of the nose (body-frame y of the goal)                  | m     |
+| 2      | planar distance to the goal (the observation's own value)                | m     |
+| 3-4    | velocity along and across the nose                                       | m/s   |
+| 5      | yaw rate                                                                 | rad/s |
+| 6-105  | lidar hit fractions (the observation's 100)                              | -     |
+
+The goal sits at task-frame ``(0, y + sqrt(d^2 - x^2))``: ahead along +y, as the primitive's
+initiation condition promises, or behind when the observation's distance is signed and negative
+(``ArriveObjective``'s goal feature; with the thesis's unsigned distance the goal is always ahead).
+Only multiplications, additions and a square root: the exported ONNX graph stays simple.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from envs import NUM_RAYS, OBS_LAYOUT, OBS_SIZE
+
+OUT_DIM = 6 + NUM_RAYS
+
+
+class GoalFrameEncoder(nn.Module):
+    """``(batch, 414) -> (batch, 106)``: goal, velocity and lidar ranges in the car's frame (table above)."""
+
+    def __init__(self, obs_dim: int = OBS_SIZE) -> None:
+        super().__init__()
+        if obs_dim != OBS_SIZE:
+            raise ValueError(f"the goal-frame encoder reads forward-to-goal's {OBS_SIZE} values, got obs_dim {obs_dim}")
+        self.obs_dim, self.out_dim = obs_dim, OUT_DIM
+        self._lidar = OBS_LAYOUT["lidar_hit_fraction"]
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """Features ``(batch, 106)`` for observations ``(batch, 414)``."""
+        x = obs[:, 0]
+        qx, qy, qz, qw = obs[:, 3], obs[:, 4], obs[:, 5], obs[:, 6]
+        signed = obs[:, 7]
+        distance = signed.abs()
+        cos_yaw = 1.0 - 2.0 * (qy * qy + qz * qz)
+        sin_yaw = 2.0 * (qw * qz + qx * qy)
+        norm = torch.sqrt(cos_yaw * cos_yaw + sin_yaw * sin_yaw).clamp_min(1e-6)
+        cos_yaw, sin_yaw = cos_yaw / norm, sin_yaw / norm
+        dx = -x
+        dy = torch.sqrt((distance * distance - x * x).clamp_min(0.0))
+        dy = torch.where(signed < 0.0, -dy, dy)
+        ahead = cos_yaw * dx + sin_yaw * dy
+        left = -sin_yaw * dx + cos_yaw * dy
+        vx, vy = obs[:, 8], obs[:, 9]
+        forward = cos_yaw * vx + sin_yaw * vy
+        lateral = -sin_yaw * vx + cos_yaw * vy
+        scalars = torch.stack([ahead, left, distance, forward, lateral, obs[:, 13]], dim=1)
+        return torch.cat([scalars, obs[:, self._lidar]], dim=1)

@@ -1,0 +1,47 @@
+"""Observation encoders: fixed (not learned) maps from a primitive's observation to what its networks read.
+
+An encoder sits in front of the actor's normaliser and is part of the actor, so an exported actor
+still takes the primitive's whole observation (forward-to-goal: the thesis's 414 values) and the
+ONNX contract does not change. ``identity`` is the thesis's: the networks read every value.
+A primitive registers its own (``register_encoder``), e.g. forward-to-goal's ``goal-frame``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from torch import nn
+
+
+class Identity(nn.Module):
+    """The observation as it is: ``(batch, obs_dim) -> (batch, obs_dim)``."""
+
+    def __init__(self, obs_dim: int) -> None:
+        super().__init__()
+        self.obs_dim = self.out_dim = obs_dim
+
+    def forward(self, obs):
+        """``obs`` unchanged."""
+        return obs
+
+
+_ENCODERS: dict[str, Callable[[int], nn.Module]] = {"identity": Identity}
+
+
+def register_encoder(name: str, factory: Callable[[int], nn.Module]) -> None:
+    """Make ``factory(obs_dim) -> module with out_dim`` available as ``encoder=name`` (idempotent per factory)."""
+    if _ENCODERS.get(name, factory) is not factory:
+        raise ValueError(f"an observation encoder named {name!r} is already registered")
+    _ENCODERS[name] = factory
+
+
+def build_encoder(name: str, obs_dim: int) -> nn.Module:
+    """The encoder called ``name`` for ``obs_dim`` inputs, or a ValueError listing the known ones."""
+    if name not in _ENCODERS:
+        raise ValueError(f"unknown observation encoder {name!r}; known: {', '.join(sorted(_ENCODERS))}")
+    return _ENCODERS[name](obs_dim)
+
+
+def encoder_names() -> list[str]:
+    """Every registered encoder's name."""
+    return sorted(_ENCODERS)

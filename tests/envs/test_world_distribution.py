@@ -1,0 +1,88 @@
+import numpy as np
+import pytest
+
+import primitives  # noqa: F401
+from envs.world_distribution import VARIED, WorldDistribution, resolve_world
+from primitives.forward_to_goal import make_env
+
+
+def _rollout(env, seed, steps=80):
+    obs, _ = env.reset(seed=seed)
+    actions = np.random.default_rng(seed).uniform(-1, 1, (steps, 2))
+    out = [obs]
+    for a in actions:
+        obs, *_ = env.step(a)
+        out.append(obs)
+    return np.array(out)
+
+
+def test_a_seed_gives_the_same_world_friction_and_trajectory_after_other_episodes():
+    a, b = make_env("varied"), make_env("varied")
+    first = _rollout(a, 5)
+    layout, friction = a.layout, a.wheel_friction
+    _rollout(b, 11)  # another world and friction first
+    assert b.layout != layout
+    second = _rollout(b, 5)
+    assert b.layout == layout and b.wheel_friction == friction
+    np.testing.assert_array_equal(first, second)
+    a.close(), b.close()
+
+
+def test_seeds_draw_different_worlds_across_the_distribution():
+    env = make_env("varied")
+    layouts = []
+    for seed in range(40):
+        env.reset(seed=seed)
+        layouts.append(env.layout)
+    env.close()
+    distances = [np.hypot(lay.goal[0] - lay.start[0], lay.goal[1] - lay.start[1]) for lay in layouts]
+    assert min(distances) < 3.0 and max(distances) > 8.0
+    assert {lay.side_walls for lay in layouts} == {True, False}
+    assert {lay.front_wall is None for lay in layouts} == {True, False}
+    frictions = [lay.wheel_friction for lay in layouts]
+    assert VARIED.wheel_friction[0] <= min(frictions) < max(frictions) <= VARIED.wheel_friction[1]
+
+
+def test_the_goal_is_on_the_task_frames_axis_and_walls_touch_as_walls():
+    env = make_env("varied")
+    obs, info = env.reset(seed=3)
+    assert info["goal"][0] == 0.0 and info["goal_distance"] == pytest.approx(np.hypot(*env.layout.goal), abs=0.3)
+    env.close()
+    narrow = WorldDistribution("narrow", "", half_width=(0.6, 0.6), side_walls=1.0, yaw_jitter=0.0,
+                               start_lateral=(0.0, 0.0), goal_lateral=(0.0, 0.0))
+    env = make_env(narrow)
+    env.reset(seed=0)
+    hit = False
+    for _ in range(120):  # full throttle, full left: into the side wall
+        _, _, terminated, _, info = env.step(np.array([1.0, 1.0]))
+        hit |= info["collided"]
+        if terminated:
+            break
+    assert hit and terminated
+    env.close()
+
+
+def test_fixed_worlds_take_a_friction_range_drawn_per_reset():
+    env = make_env("continuous-path", wheel_friction=(0.5, 1.5))
+    drawn = set()
+    for seed in (0, 1, 0):
+        env.reset(seed=seed)
+        drawn.add((seed, env.wheel_friction))
+    assert len(drawn) == 2 and all(0.5 <= f <= 1.5 for _, f in drawn)
+    env.close()
+
+
+@pytest.mark.parametrize("bad", [{"half_width": (0.1, 1.0)}, {"front_wall": 1.5}, {"yaw_jitter": 2.0},
+                                 {"goal_distance": (float("nan"), 1.0)}])
+def test_a_bad_distribution_is_refused_with_the_field(bad):
+    with pytest.raises(ValueError, match=next(iter(bad))):
+        VARIED.with_overrides(**bad)
+
+
+def test_unknown_world_names_list_every_world_and_distribution():
+    with pytest.raises(ValueError, match="varied"):
+        resolve_world("moon")
+    with pytest.raises(ValueError, match="wheel_friction"):
+        make_env("training", wheel_friction=0.0)
+    with pytest.raises(ValueError, match="lidar_noise_std"):
+        make_env("training", lidar_noise_std=float("nan"))

@@ -1,0 +1,105 @@
+"""The tuned forward-to-goal's parts: its objective, its signed goal feature, its encoder, prior sampling."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import primitives  # noqa: F401
+from composer.frames import step_frame, step_observation
+from envs import OBS_LAYOUT, OBS_SIZE, Situation
+from primitives.forward_to_goal import make_env
+from primitives.forward_to_goal.features import GoalFrameEncoder
+from primitives.forward_to_goal.objective import ArriveObjective
+from primitives.learners.buffer import ReplayBuffer
+from primitives.learners.networks import Critic
+
+
+def _situation(position=(0.0, 1.0), velocity=(0.0, 0.0), goal=(0.0, 4.0), reached=False, yaw_rate=0.0):
+    return Situation(
+        position=np.array([*position, 0.05]), orientation=np.array([0.0, 0.0, 0.7071, 0.7071]),
+        linear_velocity=np.array([*velocity, 0.0]), angular_velocity=np.array([0.0, 0.0, yaw_rate]),
+        goal=np.array(goal), start_goal_distance=4.0, top_speed=1.0, collided=False, goal_reached=reached,
+    )
+
+
+def test_the_arrive_reward_is_highest_at_rest_on_the_goal_and_flying_past_it_pays_least():
+    objective = ArriveObjective()
+    at_rest = objective.reward(_situation(position=(0.0, 4.0), reached=True))[0]
+    approaching = objective.reward(_situation(position=(0.0, 1.0), velocity=(0.0, 1.0)))[0]
+    standing_far = objective.reward(_situation(position=(0.0, 1.0)))[0]
+    flying_past = objective.reward(_situation(position=(0.0, 4.2), velocity=(0.0, 1.0), reached=True))[0]
+    leaving = objective.reward(_situation(position=(0.0, 5.0), velocity=(0.0, 1.0)))[0]
+    assert at_rest > approaching > standing_far and at_rest > flying_past > leaving
+    _, parts = objective.reward(_situation(position=(0.0, 4.0), reached=True))
+    assert parts["arrival"] == pytest.approx(1.0) and parts["linear_velocity"] == pytest.approx(2.0)
+    _, off_centre = objective.reward(_situation(position=(0.0, 4.4), reached=True))
+    assert 0.0 < off_centre["arrival"] < parts["arrival"]
+
+
+def test_the_arrive_envs_goal_feature_turns_negative_past_the_goal():
+    env = gym.wrappers.TimeLimit(make_env("boundary-free", reward="arrive", goal_distance=1.0), 400)
+    obs, _ = env.reset(seed=0)
+    values = [float(obs[7])]
+    for _ in range(80):  # full throttle straight through a goal 1 m ahead
+        obs, *_ , info = env.step(np.array([1.0, 0.0]))
+        values.append(float(obs[7]))
+    env.close()
+    assert values[0] == pytest.approx(1.0, abs=0.1) and min(abs(v) for v in values) < 0.1
+    assert values[-1] < -1.0 and abs(values[-1]) == pytest.approx(info["goal_distance"], abs=1e-5)
+
+
+def test_the_composer_gives_a_signed_distance_skill_its_sign():
+    obs = np.zeros(OBS_SIZE, dtype=np.float32)
+    obs[OBS_LAYOUT["orientation"]] = [0.0, 0.0, 0.7071, 0.7071]
+    start = obs.copy()
+    frame = step_frame(start, np.array([0.0, 3.0]))
+    obs[1] = 4.0  # 1 m past a goal 3 m up the path
+    assert step_observation(obs, frame, np.array([0.0, 3.0]))[7] == pytest.approx(1.0)
+    assert step_observation(obs, frame, np.array([0.0, 3.0]), "signed-distance")[7] == pytest.approx(-1.0)
+    with pytest.raises(ValueError, match="goal_feature"):
+        step_observation(obs, frame, np.array([0.0, 3.0]), "bearing")
+
+
+@pytest.mark.parametrize("signed", [1.0, -1.0])
+def test_the_goal_frame_encoder_puts_the_goal_in_the_cars_frame(signed):
+    rng = np.random.default_rng(0)
+    x, y, yaw, gy = 0.3, 1.0, math.radians(100), 3.5
+    obs = rng.normal(size=OBS_SIZE).astype(np.float32)
+    obs[0:2] = [x, y]
+    obs[3:7] = [0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]
+    goal_y = y + signed * (gy - y)
+    distance = math.hypot(x, goal_y - y)
+    obs[7] = signed * distance
+    obs[8:10] = [0.2, 0.5]
+    out = GoalFrameEncoder()(torch.from_numpy(obs)[None])[0].numpy()
+    rel = np.array([-x, goal_y - y])
+    nose, left = np.array([math.cos(yaw), math.sin(yaw)]), np.array([-math.sin(yaw), math.cos(yaw)])
+    assert out.shape == (106,)
+    np.testing.assert_allclose(out[:6], [rel @ nose, rel @ left, distance, np.array([0.2, 0.5]) @ nose,
+                                         np.array([0.2, 0.5]) @ left, obs[13]], atol=1e-5)
+    np.testing.assert_array_equal(out[6:], obs[OBS_LAYOUT["lidar_hit_fraction"]])
+    with pytest.raises(ValueError, match="414"):
+        GoalFrameEncoder(410)
+
+
+def test_prior_sampling_draws_its_share_from_the_warm_up_rows():
+    buffer = ReplayBuffer(1000, 1, 1, 0)
+    for i in range(500):
+        buffer.add(np.array([i]), np.zeros(1), 0.0, np.array([i]), False, False)
+    batch = buffer.sample(100, prior_rows=50, prior_share=0.5)
+    drawn = batch.obs[:, 0].numpy()
+    assert (drawn < 50).sum() == 50 and (drawn >= 50).sum() == 50
+    uniform = buffer.sample(1000).obs[:, 0].numpy()
+    assert (uniform < 50).mean() < 0.2
+
+
+def test_a_layer_normed_critic_keeps_its_shapes_and_q1():
+    critic = Critic(6, 2, (8, 8), n_critics=2, layer_norm=True)
+    obs, action = torch.randn(5, 6), torch.rand(5, 2)
+    q = critic(obs, action)
+    assert q.shape == (2, 5, 1)
+    torch.testing.assert_close(critic.q1(obs, action), q[0])
+    assert Critic(6, 2, (8, 8), 1, layer_norm=False)(obs, action).shape == (1, 5, 1)
