@@ -64,7 +64,7 @@ class DiffDriveEnv(gym.Env):
     |---------|---------------------------|------------------------------------------------------|-------|
     | 0-2     | ``position``              | base position (x, y, z), task frame                  | m     |
     | 3-6     | ``orientation``           | base orientation quaternion (x, y, z, w), task frame | -     |
-    | 7       | ``goal_distance``         | the objective's goal feature (forward-to-goal: planar distance) | m |
+    | 7       | ``goal_distance``         | goal feature: planar distance (signed, ``ArriveObjective``) | m |
     | 8-10    | ``linear_velocity``       | base linear velocity, task frame                     | m/s   |
     | 11-13   | ``angular_velocity``      | base angular velocity, task frame                    | rad/s |
     | 14-113  | ``lidar_hit_fraction``    | per ray, where along [0.25 m, 8 m] it hit; 1.0 = no hit | -  |
