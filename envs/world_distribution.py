@@ -128,7 +128,7 @@ class WorldDistribution:
 
     def sample(self, rng: np.random.Generator) -> EpisodeLayout:
         """One episode's layout, drawn from ``rng`` (always the same number of draws, in the same order)."""
-        u = rng.uniform(size=13)
+        u = rng.uniform(size=13)  # 12 are used; the 13th is drawn so that every trained run's stream stays as it was
 
         def pick(r: Range, v: float) -> float:
             return r[0] + (r[1] - r[0]) * float(v)
@@ -193,17 +193,6 @@ class MovableWalls:
         for i, (body, xy) in enumerate(zip(self.bodies, where, strict=True)):
             x, y = xy if xy is not None else (_PARKED + 20.0 * i, _PARKED)
             self._p.resetBasePositionAndOrientation(body, [x, y, z], [0, 0, 0, 1])
-
-    def boxes(self) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
-        """Each standing wall as (centre, half extents) in world coordinates (for drawing)."""
-        out = []
-        for body in self.bodies:
-            centre = self._p.getBasePositionAndOrientation(body)[0]
-            if abs(centre[1] - _PARKED) < 1.0:
-                continue
-            half = self._p.getCollisionShapeData(body, -1)[0][3]
-            out.append((tuple(centre), tuple(h / 2 for h in half)))
-        return out
 
 
 VARIED = WorldDistribution(
