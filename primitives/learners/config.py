@@ -119,7 +119,7 @@ class LearnerConfig:
     def from_dict(cls, data: dict[str, Any]) -> LearnerConfig:
         """Rebuild from ``to_dict`` output; unknown or missing names raise ValueError."""
         known = set(field_docs())
-        data = {**{k: v for k, v in _ADDED_FIELDS.items() if k in known}, **data}
+        data = {**_ADDED_FIELDS, **data}
         unknown, missing = sorted(set(data) - known), sorted(known - set(data))
         if unknown or missing:
             raise ValueError(f"hyperparameters do not match this version: unknown {unknown}, missing {missing}")

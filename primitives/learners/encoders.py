@@ -41,7 +41,3 @@ def build_encoder(name: str, obs_dim: int) -> nn.Module:
         raise ValueError(f"unknown observation encoder {name!r}; known: {', '.join(sorted(_ENCODERS))}")
     return _ENCODERS[name](obs_dim)
 
-
-def encoder_names() -> list[str]:
-    """Every registered encoder's name."""
-    return sorted(_ENCODERS)
