@@ -35,7 +35,8 @@ from primitives import get_spec
 from primitives.export import OnnxPolicy, load, register_run
 from primitives.export.parity import record_observations
 from primitives.learners import Actor
-from primitives.runs import RunLayout, load_actor, save_actor
+from primitives.learners.actor_file import load_actor, save_actor
+from primitives.runs import RunLayout
 
 TARGET_US = 25.0
 """The issue's target for the onnxruntime single-observation median."""

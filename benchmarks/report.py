@@ -195,7 +195,7 @@ class BestActor:
     """A run's ``best/actor.pt`` as a composer policy (the export of it matches within 1e-5)."""
 
     def __init__(self, path: Path) -> None:
-        from primitives.runs import load_actor
+        from primitives.learners.actor_file import load_actor
 
         self.actor = load_actor(path)
 
@@ -321,7 +321,7 @@ def input_shift(actor_path: Path, episodes: int = 5) -> dict[str, float] | None:
 
     from envs import OBS_LAYOUT
     from primitives.forward_to_goal.env import make_env
-    from primitives.runs import load_actor
+    from primitives.learners.actor_file import load_actor
 
     actor = load_actor(actor_path)
     normalizer = actor.normalizer

@@ -33,7 +33,8 @@ from composer.transfer import TransferConfig, evaluate
 from primitives import get_spec
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.export.manifest import goal_feature_kind
-from primitives.runs.layout import RunLayout, load_actor
+from primitives.learners.actor_file import load_actor
+from primitives.runs.layout import RunLayout
 from primitives.runs.metrics import read_metrics
 
 WORLDS = ("training", "dynamic-goal", "boundary-free", "continuous-path")

@@ -2,7 +2,7 @@
 
 from envs.diff_drive_env import TIME_STEP, DiffDriveEnv, validate_action
 from envs.frame import TaskFrame, reframe_observation
-from envs.layout import ACTION_SIZE, NUM_RAYS, OBS_LAYOUT, OBS_SIZE
+from envs.layout import ACTION_SIZE, NUM_RAYS, OBS_LAYOUT, OBS_LIMIT, OBS_SIZE
 from envs.objective import Objective, Situation
 from envs.racecar import TOP_SPEED
 from envs.worlds import WORLDS, Wall, World, get_world
@@ -11,6 +11,7 @@ __all__ = [
     "ACTION_SIZE",
     "NUM_RAYS",
     "OBS_LAYOUT",
+    "OBS_LIMIT",
     "OBS_SIZE",
     "TIME_STEP",
     "TOP_SPEED",

@@ -10,7 +10,7 @@ import numpy as np
 
 from envs.bullet import connect
 from envs.frame import TaskFrame
-from envs.layout import ACTION_SIZE, OBS_LAYOUT, OBS_SIZE
+from envs.layout import ACTION_SIZE, OBS_LAYOUT, OBS_LIMIT, OBS_SIZE
 from envs.lidar import Lidar
 from envs.objective import Objective, Situation
 from envs.racecar import TOP_SPEED, Racecar
@@ -379,8 +379,8 @@ def _friction_range(value: float | tuple[float, float]) -> tuple[float, float]:
 
 
 def _observation_space() -> gym.spaces.Box:
-    low = np.full(OBS_SIZE, -np.inf, dtype=np.float32)
-    high = np.full(OBS_SIZE, np.inf, dtype=np.float32)
+    low = np.full(OBS_SIZE, -OBS_LIMIT, dtype=np.float32)
+    high = np.full(OBS_SIZE, OBS_LIMIT, dtype=np.float32)
     low[OBS_LAYOUT["orientation"]], high[OBS_LAYOUT["orientation"]] = -1.0, 1.0
     low[OBS_LAYOUT["lidar_hit_fraction"]], high[OBS_LAYOUT["lidar_hit_fraction"]] = 0.0, 1.0
     return gym.spaces.Box(low, high, dtype=np.float32)

@@ -19,5 +19,10 @@ OBS_LAYOUT: dict[str, slice] = {
 OBS_SIZE = 14 + 4 * NUM_RAYS
 """Length of the observation vector (414)."""
 
+OBS_LIMIT = 1.0e6
+"""Largest magnitude of any observation value (m, m/s, rad/s): a world 1000 km across. The
+observation space's bounds, and what an exported policy accepts: its float32 layers overflow to
+NaN from about 1e37."""
+
 ACTION_SIZE = 2
 """[throttle, steering], each in [-1, 1]."""

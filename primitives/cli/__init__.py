@@ -7,6 +7,8 @@ import os
 import sys
 from importlib.metadata import entry_points
 
+from primitives.runs.lifecycle import RunInUseError
+
 COMMAND_GROUP = "diffdrive_primitives.commands"
 """Entry-point group through which other packages (the composer) add subcommands."""
 
@@ -30,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, FileExistsError) as error:
+    except (ValueError, FileNotFoundError, FileExistsError, PermissionError, RunInUseError) as error:
         print(f"primitives {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

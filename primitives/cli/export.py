@@ -19,7 +19,7 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "export",
         help="export a finished run's best actor to ONNX and register it",
-        description="Export RUN_DIR's best actor (TD3 or DDPG) to ONNX, check it, and add it to the store "
+        description="Export RUN_DIR's best actor (TD3, DDPG or PPO) to ONNX, check it, and add it to the store "
         "as the next version of its primitive.",
     )
     parser.add_argument("run_dir", type=Path, metavar="RUN_DIR", help="a finished training run directory")

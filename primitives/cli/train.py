@@ -1,4 +1,4 @@
-"""``primitives train``: train a primitive with TD3 or DDPG, or resume an interrupted run.
+"""``primitives train``: train a primitive with TD3, DDPG or PPO, or resume an interrupted run.
 
 primitives train [PRIMITIVE] [--algo td3|ddpg] [--preset thesis|tuned] [--steps N] [--seed S]
 [--out DIR] [--world W] [--max-episode-steps N] [--env KEY=VALUE ...]
@@ -35,8 +35,8 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``train`` command."""
     parser = subparsers.add_parser(
         "train",
-        help="train a primitive with TD3 or DDPG (or resume a run)",
-        description="Train a primitive's policy with TD3 or DDPG from a preset, into a run directory with its "
+        help="train a primitive with TD3, DDPG or PPO (or resume a run)",
+        description="Train a primitive's policy with TD3, DDPG or PPO from a preset, into a run directory with its "
         "config, metrics, checkpoints, best actor, plots and Rerun recording. Ctrl-C stops it; "
         "`--resume DIR` continues it exactly.",
     )
@@ -150,6 +150,25 @@ def _trainer_options(run_dir: Path, async_env: bool) -> dict[str, Any]:
     return {} if _run_algo(run_dir) == "ppo" else {"async_env": async_env}
 
 
+def _finish_report_only(run_dir: Path) -> bool:
+    """A finished run killed before its plots and recording were written gets them; True if it was one."""
+    from primitives.runs.layout import RunLayout
+    from primitives.runs.lifecycle import RunLock, finish_report, report_is_missing
+    from primitives.runs.status import read_status
+
+    layout = RunLayout(run_dir)
+    if not layout.status.is_file() or read_status(layout).get("state") != "finished" or not report_is_missing(layout):
+        return False
+    lock = RunLock(layout.root)
+    try:
+        finish_report(layout)
+    finally:
+        lock.release()
+    print(f"{run_dir} had finished; wrote its missing plots and recording ({layout.plots}, {layout.recording})",
+          file=sys.stderr)
+    return True
+
+
 def default_run_dir(primitive: str, algo: str, preset: str, seed: int) -> Path:
     """``runs/<primitive>-<algo>-<preset>-s<seed>``, relative to the working directory."""
     return Path("runs") / f"{primitive}-{algo}-{preset}-s{seed}"
@@ -163,6 +182,8 @@ def handler(args: argparse.Namespace) -> int:
     async_env = not args.sync_env and (os.cpu_count() or 1) >= 2
     if args.resume is not None:
         _check_resume_alone(args)
+        if _finish_report_only(args.resume):
+            return 0
         trainer = _trainer_class(args.resume).resume(args.resume, **_trainer_options(args.resume, async_env))
         print(f"resuming {trainer.layout.root} at step {trainer.step} of {trainer.hp.total_steps}", file=sys.stderr)
     else:

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import onnxruntime as ort
 
+from envs.layout import OBS_LIMIT
 from primitives.export.contract import conditions_from_data, observation_spec, spec_differences, spec_hash
 from primitives.export.errors import ArtifactError, IntegrityError, ObservationError, SpecMismatchError
 from primitives.export.manifest import MANIFEST_FILE, onnx_metadata, read_manifest
@@ -160,18 +161,26 @@ class OnnxPolicy:
                 f"{tuple(where) if obs.ndim == 2 else where[0]}; primitive {self.primitive!r} expects finite "
                 "float32 values"
             )
+        beyond = np.abs(obs) > OBS_LIMIT
+        if beyond.any():
+            where = np.argwhere(beyond)[0].tolist()
+            return ObservationError(
+                f"observation holds {int(beyond.sum())} value(s) beyond +-{OBS_LIMIT:g}, first {obs[tuple(where)]} at "
+                f"index {tuple(where) if obs.ndim == 2 else where[0]}; primitive {self.primitive!r} expects values "
+                f"within +-{OBS_LIMIT:g} (m, m/s, rad/s)"
+            )
         return None
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """Actions for one observation or a batch of them.
 
         ``obs``: ``(obs_size,)`` -> ``(action_size,)``, or ``(B, obs_size)`` -> ``(B, action_size)``.
-        It must be float32 and finite; otherwise an ObservationError says what is wrong and what
+        It must be float32, finite and within +-``OBS_LIMIT``; otherwise an ObservationError says what is wrong and what
         is expected. Actions are float32 in ``[action_low, action_high]`` (a fresh array per call).
         """
         obs = np.asarray(obs)
         # The composer's case first, with the fewest checks; anything else gets the full diagnosis.
-        if obs.shape == self._single_shape and obs.dtype == np.float32 and np.isfinite(obs).all():
+        if obs.shape == self._single_shape and obs.dtype == np.float32 and (np.abs(obs) <= OBS_LIMIT).all():
             with self._lock:
                 self._single_in[0] = obs
                 self._session.run_with_iobinding(self._binding)

@@ -15,8 +15,8 @@ from primitives.export.onnx_export import export_actor
 from primitives.export.policy import OnnxPolicy
 from primitives.export.source_run import read_finished_run
 from primitives.export.store import Artifact, ArtifactStore
+from primitives.learners.actor_file import load_actor
 from primitives.registry import get_spec
-from primitives.runs import load_actor
 
 
 def register_run(

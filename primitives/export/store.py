@@ -12,7 +12,9 @@ Versions are integers from 1 per primitive. ``publish`` holds an exclusive ``fcn
 ``<root>/.lock`` while it picks the next version, writes the version into a staging directory,
 renames it into place (a directory that exists is never replaced) and rewrites the index through
 a temporary file and a rename; concurrent exports therefore get distinct versions, readers never
-see a partial version or index, and published versions are never overwritten.
+see a partial version or index, and published versions are never overwritten. Version folders
+are readable by every user (0755). Without ``index.json`` the store reads its versions from their
+manifests.
 """
 
 from __future__ import annotations
@@ -100,9 +102,13 @@ class ArtifactStore:
 
     # -- reading ------------------------------------------------------------------------------
     def index(self) -> dict[str, dict[int, dict[str, Any]]]:
-        """Map primitive -> version -> index entry; an empty dict when nothing was exported yet."""
+        """Map primitive -> version -> index entry; an empty dict when nothing was exported yet.
+
+        A missing ``index.json`` is read from the version folders' manifests instead, so versions
+        are never hidden by a deleted index (the next ``publish`` writes it again).
+        """
         if not self.index_path.exists():
-            return {}
+            return self._scan_manifests()
         try:
             data = json.loads(self.index_path.read_text(encoding="utf-8"))
             return {
@@ -190,6 +196,7 @@ class ArtifactStore:
             target.parent.mkdir(parents=True, exist_ok=True)
             staging = Path(tempfile.mkdtemp(prefix=f".staging-{version}-", dir=target.parent))
             try:
+                staging.chmod(0o755)  # mkdtemp makes it owner-only; a version is for every user to load
                 for name, data in artifact.files.items():
                     atomic_write_bytes(staging / name, data)
                 if target.exists():
@@ -205,11 +212,15 @@ class ArtifactStore:
     def rebuild_index(self) -> dict[str, dict[int, dict[str, Any]]]:
         """Rewrite the index from the manifests on disk (after a crash or a damaged index)."""
         with self._locked():
-            index: dict[str, dict[int, dict[str, Any]]] = {}
-            for manifest_path in sorted(self.root.glob(f"*/*/{MANIFEST_FILE}")):
-                if manifest_path.parent.name.isdigit():
-                    manifest = read_manifest(manifest_path)
-                    versions = index.setdefault(manifest["primitive"], {})
-                    versions[int(manifest["version"])] = index_entry(manifest)
+            index = self._scan_manifests()
             self._write_index(index)
+        return index
+
+    def _scan_manifests(self) -> dict[str, dict[int, dict[str, Any]]]:
+        index: dict[str, dict[int, dict[str, Any]]] = {}
+        for manifest_path in sorted(self.root.glob(f"*/*/{MANIFEST_FILE}")):
+            if manifest_path.parent.name.isdigit():
+                manifest = read_manifest(manifest_path)
+                versions = index.setdefault(manifest["primitive"], {})
+                versions[int(manifest["version"])] = index_entry(manifest)
         return index

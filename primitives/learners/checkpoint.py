@@ -7,8 +7,10 @@ global one, torch, the loop's exploration stream, the replay sampling stream, th
 incrementally: each checkpoint writes only the rows added since the previous one
 (``replay/rows-<start>-<end>.npz``) and lists every chunk a resume must replay. Every file is
 written to a temporary name and renamed into place, so a crash leaves the previous checkpoint
-whole. Loading refuses, with a ValueError that names the file and the problem, a checkpoint that
-is unreadable, of another format, or written under another config; nothing is overwritten then.
+whole, and carries its SHA-256 beside it (``primitives.runs.checksum``). Loading refuses, with a
+ValueError that names the file, the problem and the last good checkpoint, a checkpoint or replay
+chunk that is damaged, unreadable, of another format, or written under another config; nothing
+is overwritten then.
 """
 
 from __future__ import annotations
@@ -16,14 +18,15 @@ from __future__ import annotations
 import io
 import random
 import re
+import zipfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
 
-from primitives.atomic import atomic_torch_save, atomic_write_bytes
 from primitives.learners.buffer import ReplayBuffer
+from primitives.runs.checksum import is_intact, read_verified, remove_checksummed, write_checksummed
 from primitives.runs.layout import RunLayout
 
 CHECKPOINT_FORMAT = 1
@@ -50,13 +53,33 @@ def save_checkpoint(
         name = f"rows-{saved:09d}-{buffer.added:09d}.npz"
         data = io.BytesIO()
         np.savez(data, **buffer.rows(saved, buffer.added))
-        atomic_write_bytes(layout.checkpoints / "replay" / name, data.getvalue())
+        write_checksummed(layout.checkpoints / "replay" / name, data.getvalue())
         chunks = [*chunks, name]
     blob = {"format": CHECKPOINT_FORMAT, **payload, "replay": {"state": buffer.state(), "chunks": chunks}}
-    atomic_torch_save(layout.checkpoints / f"step-{int(payload['step']):09d}.pt", blob)
+    data = io.BytesIO()
+    torch.save(blob, data)
+    write_checksummed(layout.checkpoints / f"step-{int(payload['step']):09d}.pt", data.getvalue())
     for _, old in checkpoint_files(layout)[:-keep]:
-        old.unlink(missing_ok=True)
+        remove_checksummed(old)
     return chunks
+
+
+def _read_blob(path: Path) -> dict[str, Any]:
+    return torch.load(io.BytesIO(read_verified(path)), map_location="cpu", weights_only=True)
+
+
+def last_good_checkpoint(layout: RunLayout, before: int) -> str:
+    """The newest checkpoint older than step ``before`` whose file and replay chunks are intact, as advice."""
+    for step, path in reversed(checkpoint_files(layout)):
+        if step >= before:
+            continue
+        try:
+            chunks = _read_blob(path)["replay"]["chunks"]
+        except Exception:  # damaged or unreadable: not a good one
+            continue
+        if all(is_intact(layout.checkpoints / "replay" / name) for name in chunks):
+            return f"the last good checkpoint is {path.name}: move the newer ones away to resume from it"
+    return "no older checkpoint is intact: move the checkpoints away to train the run again from its start"
 
 
 def load_latest_checkpoint(layout: RunLayout, config: dict[str, Any]) -> dict[str, Any] | None:
@@ -68,9 +91,12 @@ def load_latest_checkpoint(layout: RunLayout, config: dict[str, Any]) -> dict[st
     previous = f"{files[-2][1].name}" if len(files) > 1 else "the start of the run"
     advice = f"it was left as is; move it away to resume from {previous}"
     try:
-        blob = torch.load(path, map_location="cpu", weights_only=True)
+        blob = _read_blob(path)
     except Exception as error:  # torch raises many types for a damaged file
-        raise ValueError(f"checkpoint {path} is corrupt or unreadable ({error}); {advice}") from error
+        raise ValueError(
+            f"checkpoint {path} is corrupt or unreadable ({error}); it was left as is; "
+            f"{last_good_checkpoint(layout, step)}"
+        ) from error
     if not isinstance(blob, dict) or blob.get("format") != CHECKPOINT_FORMAT:
         found = blob.get("format") if isinstance(blob, dict) else type(blob).__name__
         raise ValueError(f"checkpoint {path} has format {found!r}, expected {CHECKPOINT_FORMAT}; {advice}")
@@ -92,12 +118,16 @@ def load_replay(layout: RunLayout, blob: dict[str, Any], buffer: ReplayBuffer) -
     for name in chunks:
         path = layout.checkpoints / "replay" / name
         if not path.is_file():
-            raise ValueError(f"replay chunk {path} that the checkpoint needs is missing; the run cannot resume")
+            raise ValueError(f"replay chunk {path} that the checkpoint needs is missing; the run cannot resume from "
+                             f"step {blob['step']}; {last_good_checkpoint(layout, int(blob['step']))}")
         try:
-            with np.load(path, allow_pickle=False) as data:
+            with np.load(io.BytesIO(read_verified(path)), allow_pickle=False) as data:
                 buffer.load_rows({key: data[key] for key in data.files})
-        except (OSError, ValueError, KeyError) as error:
-            raise ValueError(f"replay chunk {path} is corrupt ({error}); the run cannot resume") from error
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as error:
+            raise ValueError(
+                f"replay chunk {path} is corrupt ({error}); the run cannot resume from step {blob['step']}; "
+                f"{last_good_checkpoint(layout, int(blob['step']))}"
+            ) from error
     buffer.load_state(blob["replay"]["state"])
     return chunks
 

@@ -23,13 +23,16 @@ after each evaluation, never mid-episode, so it holds no episode in progress: th
 straight run and of a resumed one both start a new episode, from the env's restored
 ``np_random``. A resumed run rebuilds the envs, restores every random stream, the networks, the
 optimisers and the replay buffer, drops metric rows past the checkpoint, and repeats the steps
-after it exactly. The final checkpoint of a finished run may be mid-episode; it is not resumable.
+after it exactly. The final checkpoint, at ``total_steps``, may be mid-episode: resuming from it
+only finishes the run (status, plots, recording), as after a kill just after it was written.
+
+What surrounds the steps (the run directory's lock, status, signals, the report) is
+``primitives.runs.lifecycle``'s, shared with PPO.
 """
 
 from __future__ import annotations
 
 import random
-import sys
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -41,6 +44,7 @@ import torch
 from tqdm import tqdm
 
 from primitives.atomic import atomic_write_json
+from primitives.learners.actor_file import save_actor
 from primitives.learners.buffer import ReplayBuffer
 from primitives.learners.checkpoint import (
     capture_rng,
@@ -53,10 +57,10 @@ from primitives.learners.config import RunConfig
 from primitives.learners.env_worker import LocalEnv, SubprocessEnv, make_run_env
 from primitives.learners.evaluation import Evaluation, evaluate
 from primitives.learners.noise import CorrelatedGaussianNoise
-from primitives.learners.process import sigterm_as_interrupt, torch_threads
 from primitives.learners.resolve import build_algorithm
 from primitives.registry import get_spec
-from primitives.runs.layout import RunLayout, save_actor
+from primitives.runs.layout import RunLayout
+from primitives.runs.lifecycle import RunLock, claim_new_run, claim_run, finish_report, lifecycle
 from primitives.runs.metrics import MetricsLog
 from primitives.runs.status import read_resumable_config, write_status
 
@@ -110,6 +114,7 @@ class OffPolicyTrainer:
         self._episode_obs: list[np.ndarray] = []
         self.noise = CorrelatedGaussianNoise(hp.exploration_noise, hp.noise_theta, self.action_dim, self.rng)
         self.baseline = None
+        self.lock: RunLock | None = None
         if hp.warmup == "scripted":
             if spec.baseline is None:
                 raise ValueError(f"warmup 'scripted' needs a scripted baseline, and {spec.name!r} has none; "
@@ -121,12 +126,13 @@ class OffPolicyTrainer:
     def create(cls, config: RunConfig, run_dir: str | Path, *, async_env: bool = False) -> OffPolicyTrainer:
         """A new run in ``run_dir``, which must not hold one already; writes ``config.json``."""
         layout = RunLayout(Path(run_dir))
-        if layout.config.exists() or layout.status.exists():
-            raise FileExistsError(
-                f"{layout.root} already holds a run; resume it with `primitives train --resume {layout.root}` "
-                "or choose another --out"
-            )
-        trainer = cls(config, layout.root, async_env=async_env)
+        lock = claim_new_run(layout)
+        try:
+            trainer = cls(config, layout.root, async_env=async_env)
+        except BaseException:
+            lock.abandon()
+            raise
+        trainer.lock = lock
         atomic_write_json(layout.config, config.to_dict())
         return trainer
 
@@ -134,21 +140,26 @@ class OffPolicyTrainer:
     def resume(cls, run_dir: str | Path, *, async_env: bool = False) -> OffPolicyTrainer:
         """The run in ``run_dir``, restored from its newest checkpoint (or restarted if it has none)."""
         layout = RunLayout(Path(run_dir))
-        config = read_resumable_config(layout, RunConfig)
-        blob = load_latest_checkpoint(layout, config.to_dict())
-        trainer = cls(config, layout.root, async_env=async_env)
+        lock = claim_run(layout)
+        trainer = None
         try:
+            config = read_resumable_config(layout, RunConfig)
+            blob = load_latest_checkpoint(layout, config.to_dict())
+            trainer = cls(config, layout.root, async_env=async_env)
+            trainer.lock = lock
             if blob is not None:
                 trainer._restore(blob)
             trainer.metrics.truncate(trainer.step)
         except BaseException:
-            trainer.close()
+            if trainer is not None:
+                trainer.close()
+            lock.release()
             raise
         return trainer
 
     def _restore(self, blob: dict[str, Any]) -> None:
-        if blob["in_episode"]:
-            raise ValueError(f"checkpoint at step {blob['step']} was taken mid-episode (a finished run's last)")
+        if blob["in_episode"] and blob["step"] < self.hp.total_steps:
+            raise ValueError(f"checkpoint at step {blob['step']} was taken mid-episode; it cannot be resumed")
         self.algorithm.load_state_dict(blob["algorithm"])
         self.chunks = load_replay(self.layout, blob, self.buffer)
         restore_rng(blob["rng"], self._streams())
@@ -169,8 +180,7 @@ class OffPolicyTrainer:
         ``callback(trainer)`` runs after every step (tests use it to interrupt a run).
         """
         hp = self.hp
-        with torch_threads(hp.torch_threads), sigterm_as_interrupt():
-            write_status(self.layout, "running", self.checkpoint_step)
+        with lifecycle(self, hp.torch_threads):
             bar = tqdm(total=hp.total_steps, initial=self.step, unit="step", disable=not progress, dynamic_ncols=True)
             try:
                 while self.step < hp.total_steps:
@@ -187,27 +197,17 @@ class OffPolicyTrainer:
                     self._evaluate()
                 if self.checkpoint_step != self.step:
                     self._checkpoint()
-            except KeyboardInterrupt:
-                write_status(self.layout, "interrupted", self.checkpoint_step, interrupted_at=self.step)
-                try:
-                    self._report()
-                except Exception as error:  # the interrupt matters more than the plots
-                    print(f"could not write plots and recording: {error!r}", file=sys.stderr)
-                raise
-            except Exception as error:
-                write_status(self.layout, "failed", self.checkpoint_step, failed_at=self.step, error=repr(error))
-                raise
             finally:
                 bar.close()
                 self.close()
-            write_status(self.layout, "finished", self.step, best=self.best)
-            self._report()
         return dict(self.best or {})
 
     def close(self) -> None:
-        """Release both envs (the run cannot continue after this)."""
+        """Release both envs and the run directory (the run cannot continue after this)."""
         self.env.close()
         self.eval_env.close()
+        if self.lock is not None:
+            self.lock.release()
 
     def _train_step(self) -> None:
         hp = self.hp
@@ -296,13 +296,9 @@ class OffPolicyTrainer:
         postfix["best_eval"] = f"{self.best['mean_reward']:.1f}" if self.best else "-"
         bar.set_postfix(postfix, refresh=False)
 
-    def _report(self) -> None:
-        from primitives.runs.plots import write_plots
-        from primitives.runs.recording import write_recording
-
-        write_plots(self.layout)
-        write_recording(self.layout)
-
+    def write_report(self) -> None:
+        """Plots and the Rerun recording of the run's metrics."""
+        finish_report(self.layout)
 
 def train(
     config: RunConfig,

@@ -14,7 +14,8 @@ from envs import OBS_LAYOUT
 from primitives import get_spec
 from primitives.export.parity import record_observations
 from primitives.learners import Actor
-from primitives.runs import RunLayout, save_actor
+from primitives.learners.actor_file import save_actor
+from primitives.runs import RunLayout
 
 PRIMITIVE = "forward-to-goal"
 

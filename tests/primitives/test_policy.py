@@ -142,11 +142,16 @@ def test_non_finite_observations_are_refused(policy):
         policy.act(one)
 
 
-def test_huge_but_finite_observation_is_accepted(policy):
+def test_a_huge_finite_observation_is_refused_and_a_large_one_accepted(policy):
     obs = env_observations()[0].copy()
-    obs[200] = 1e20  # large, but a valid float32
+    obs[200] = 3.4e38  # finite float32, but its layers would overflow to NaN
+    with pytest.raises(ObservationError, match=r"1 value\(s\) beyond \+-1e\+06, first 3.*e\+38 at index 200"):
+        policy.act(obs)
+    with pytest.raises(ObservationError, match="beyond"):
+        policy.act(obs[None])
+    obs[200] = 9e5  # large, but within the observation space
     action = policy.act(obs)
-    assert action.shape == (2,)
+    assert action.shape == (2,) and np.isfinite(action).all()
     np.testing.assert_array_equal(action, policy.act(obs[None])[0])
 
 

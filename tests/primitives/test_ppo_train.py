@@ -12,6 +12,7 @@ import torch
 from primitives import OnnxPolicy, get_spec
 from primitives.export import register_run
 from primitives.export.parity import PARITY_ATOL, record_observations
+from primitives.learners.actor_file import load_actor
 from primitives.learners.evaluation import evaluate
 from primitives.learners.ppo import (
     PPOConfig,
@@ -23,7 +24,7 @@ from primitives.learners.ppo import (
     train_ppo,
 )
 from primitives.learners.ppo.config import parse_value
-from primitives.runs import RunLayout, load_actor
+from primitives.runs import RunLayout
 from primitives.runs.metrics import read_metrics
 
 PRIMITIVE = "forward-to-goal"

@@ -78,6 +78,29 @@ def test_corrupt_index_is_reported_and_can_be_rebuilt(tmp_path):
     assert json.loads(index_path.read_text()) == good
 
 
+def test_a_deleted_index_is_read_from_the_versions_and_written_again(tmp_path):
+    store = tmp_path / "store"
+    _register(tmp_path, store, "run-a")
+    _register(tmp_path, store, "run-b", seed=3)
+    index_path = store / "index.json"
+    good = json.loads(index_path.read_text())
+    index_path.unlink()
+    assert ArtifactStore(store).versions("forward-to-goal") == [1, 2]
+    assert load("forward-to-goal@1", store).manifest["seed"] == 7
+    assert _register(tmp_path, store, "run-c")["version"] == 3
+    rebuilt = json.loads(index_path.read_text())
+    assert sorted(rebuilt["primitives"]["forward-to-goal"]) == ["1", "2", "3"]
+    assert {v: rebuilt["primitives"]["forward-to-goal"][v] for v in ("1", "2")} == good["primitives"]["forward-to-goal"]
+
+
+def test_versions_are_readable_by_every_user(tmp_path):
+    store = tmp_path / "store"
+    _register(tmp_path, store, "run-a")
+    version = store / "forward-to-goal" / "1"
+    assert version.stat().st_mode & 0o777 == 0o755
+    assert all(p.stat().st_mode & 0o044 == 0o044 for p in version.iterdir())
+
+
 def test_missing_primitive_and_version_are_named(tmp_path):
     store = tmp_path / "store"
     with pytest.raises(ArtifactNotFoundError, match=r"no exported versions of 'forward-to-goal' .*none"):

@@ -9,8 +9,9 @@ import torch
 from rerun.chunk import RrdReader
 
 from primitives.learners import OffPolicyTrainer, resolve_config, resume, train
+from primitives.learners.actor_file import load_actor
 from primitives.learners.checkpoint import checkpoint_files
-from primitives.runs import RunLayout, load_actor
+from primitives.runs import RunLayout
 from primitives.runs.metrics import STREAMS, read_metrics
 
 INTERRUPT_AT = 250

@@ -4,7 +4,8 @@ A run alternates evaluations and training chunks. It evaluates the deterministic
 Gaussian's mean, ``to_actor``) on the eval seeds TD3 and DDPG use and keeps it in ``best/`` when it
 beats every earlier evaluation; then ``OnPolicyRunner.learn`` runs ``iterations_per_eval``
 iterations and ends with a checkpoint ``checkpoints/model_<iteration>.pt`` (rsl-rl-lib's own format,
-loadable by ``OnPolicyRunner.load``, written atomically; ``infos`` holds the trainer's counters).
+loadable by ``OnPolicyRunner.load``, written atomically with its SHA-256 beside it; ``infos`` holds
+the trainer's counters).
 
 Metrics go where TD3's go (``primitives.runs``): ``steps.csv`` (every environment step's reward,
 plus one row per iteration at its last step with the value loss as ``critic_loss`` and the surrogate
@@ -20,6 +21,7 @@ repeat a straight run's numbers exactly (episodes in progress at the checkpoint 
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import random
 import re
@@ -37,13 +39,16 @@ from rsl_rl.runners import OnPolicyRunner
 from tqdm import tqdm
 
 import primitives
-from primitives.atomic import atomic_torch_save, atomic_write_json
+from primitives.atomic import atomic_write_json
+from primitives.learners.actor_file import save_actor
 from primitives.learners.evaluation import evaluate
 from primitives.learners.ppo.iterations import IterationLog
 from primitives.learners.ppo.model import ActorMeanModel, to_actor
 from primitives.learners.ppo.run_config import PPORunConfig
 from primitives.learners.ppo.vec_env import FinishedEpisode, WorldFactory, make_world_vec_env
-from primitives.runs.layout import RunLayout, save_actor
+from primitives.runs.checksum import read_verified, remove_checksummed, write_checksummed
+from primitives.runs.layout import RunLayout
+from primitives.runs.lifecycle import RunLock, claim_new_run, claim_run, finish_report, lifecycle
 from primitives.runs.metrics import MetricsLog, read_metrics
 from primitives.runs.status import read_resumable_config, write_status
 
@@ -74,12 +79,14 @@ class _Runner(OnPolicyRunner):
     """``before_checkpoint(iterations_done) -> infos``: flushes the trainer's metrics, returns its counters."""
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        """rsl-rl-lib's format (``alg.save()``, ``iter``, ``infos``) through a temporary file and a rename."""
+        """rsl-rl-lib's format (``alg.save()``, ``iter``, ``infos``), atomically, with its SHA-256 beside it."""
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
         # learn() saves right after finishing iteration ``current_learning_iteration``
         saved["infos"] = {**self.before_checkpoint(self.current_learning_iteration + 1), **(infos or {})}
-        atomic_torch_save(path, saved)
+        data = io.BytesIO()
+        torch.save(saved, data)
+        write_checksummed(path, data.getvalue())
         self.logger.save_model(path, self.current_learning_iteration)
 
 
@@ -91,8 +98,9 @@ class PPOTrainer:
     """
 
     def __init__(self, config: PPORunConfig, run_dir: str | Path, *, resuming: bool = False,
-                 checkpoint: Path | None = None) -> None:
+                 checkpoint: Path | None = None, lock: RunLock | None = None) -> None:
         self.config, self.layout, self.hp = config, RunLayout(Path(run_dir)), config.hyperparameters
+        self.lock = lock
         hp = self.hp
         self.spi = hp.steps_per_iteration
         blob = _load_checkpoint(checkpoint) if checkpoint else None
@@ -138,62 +146,61 @@ class PPOTrainer:
     def create(cls, config: PPORunConfig, run_dir: str | Path) -> PPOTrainer:
         """A new run in ``run_dir``, which must not hold one already; writes ``config.json``."""
         layout = RunLayout(Path(run_dir))
-        if layout.config.exists() or layout.status.exists():
-            raise FileExistsError(
-                f"{layout.root} already holds a run; resume it with `primitives train --resume {layout.root}` "
-                "or choose another --out"
-            )
-        layout.root.mkdir(parents=True, exist_ok=True)
-        atomic_write_json(layout.config, config.to_dict())
-        return cls(config, layout.root)
+        lock = claim_new_run(layout)
+        try:
+            atomic_write_json(layout.config, config.to_dict())
+            return cls(config, layout.root, lock=lock)
+        except BaseException:
+            lock.abandon()
+            raise
 
     @classmethod
     def resume(cls, run_dir: str | Path) -> PPOTrainer:
         """The run in ``run_dir``, restored from its newest checkpoint (or restarted if it has none)."""
         layout = RunLayout(Path(run_dir))
-        config = read_resumable_config(layout, PPORunConfig)
-        found = sorted((int(m.group(1)), p) for p in layout.checkpoints.glob("model_*.pt")
-                       if (m := CHECKPOINT.fullmatch(p.name)))
-        return cls(config, layout.root, resuming=True, checkpoint=found[-1][1] if found else None)
+        lock = claim_run(layout)
+        try:
+            config = read_resumable_config(layout, PPORunConfig)
+            found = sorted((int(m.group(1)), p) for p in layout.checkpoints.glob("model_*.pt")
+                           if (m := CHECKPOINT.fullmatch(p.name)))
+            return cls(config, layout.root, resuming=True, checkpoint=found[-1][1] if found else None, lock=lock)
+        except BaseException:
+            lock.release()
+            raise
 
     # -- the loop ------------------------------------------------------------------------------
     def run(self, *, progress: bool = True, callback: Callable[[PPOTrainer], None] | None = None) -> dict:
-        """Train to ``total_steps``; returns the best evaluation. Ctrl-C: status ``interrupted``.
+        """Train to ``total_steps``; returns the best evaluation. Ctrl-C or SIGTERM: status ``interrupted``.
 
         ``callback(trainer)`` runs after every iteration (tests use it to interrupt a run).
         """
-        hp, layout = self.hp, self.layout
+        hp = self.hp
         self._callback = callback
         self._bar = tqdm(total=hp.iterations * self.spi, initial=self.step, unit="step", disable=not progress,
                          dynamic_ncols=True)
-        previous_threads = torch.get_num_threads()
-        torch.set_num_threads(hp.torch_threads)
-        write_status(layout, "running", self.checkpoint_step)
-        try:
-            while True:
-                if self.last_eval_step is None or self.last_eval_step < self.step:
-                    self._evaluate()
-                if self.iterations >= hp.iterations:
-                    break
-                with self._console():
-                    self.runner.learn(min(hp.iterations_per_eval, hp.iterations - self.iterations))
-                self.runner.current_learning_iteration = learning_iteration(self.iterations)
-                self._prune()
-                write_status(layout, "running", self.checkpoint_step)
-        except KeyboardInterrupt:
-            write_status(layout, "interrupted", self.checkpoint_step, interrupted_at=self.step)
-            raise
-        except Exception as error:
-            write_status(layout, "failed", self.checkpoint_step, failed_at=self.step, error=repr(error))
-            raise
-        finally:
-            torch.set_num_threads(previous_threads)
-            self._bar.close()
-            self.env.close()
-            self.eval_env.close()
-            self._report()
-        write_status(layout, "finished", self.step, best=self.best)
+        with lifecycle(self, hp.torch_threads):
+            try:
+                while True:
+                    if self.last_eval_step is None or self.last_eval_step < self.step:
+                        self._evaluate()
+                    if self.iterations >= hp.iterations:
+                        break
+                    with self._console():
+                        self.runner.learn(min(hp.iterations_per_eval, hp.iterations - self.iterations))
+                    self.runner.current_learning_iteration = learning_iteration(self.iterations)
+                    self._prune()
+                    write_status(self.layout, "running", self.checkpoint_step)
+            finally:
+                self._bar.close()
+                self.close()
         return dict(self.best or {})
+
+    def close(self) -> None:
+        """Release the worlds and the run directory (the run cannot continue after this)."""
+        self.env.close()
+        self.eval_env.close()
+        if self.lock is not None:
+            self.lock.release()
 
     def _on_step(self, rewards: np.ndarray, finished: list[FinishedEpisode]) -> None:
         if self.iteration_log.writer is not None:  # a new rollout began: the last iteration's log is complete
@@ -248,7 +255,7 @@ class PPOTrainer:
         found = sorted((int(m.group(1)), p) for p in self.layout.checkpoints.glob("model_*.pt")
                        if (m := CHECKPOINT.fullmatch(p.name)))
         for _, path in found[: -self.hp.keep_checkpoints]:
-            path.unlink(missing_ok=True)
+            remove_checksummed(path)
 
     @contextlib.contextmanager
     def _console(self) -> Iterator[None]:
@@ -256,18 +263,14 @@ class PPOTrainer:
         with (self.layout.metrics / "rsl_rl.log").open("a", encoding="utf-8") as log, contextlib.redirect_stdout(log):
             yield
 
-    def _report(self) -> None:
-        from primitives.runs.plots import write_plots
-        from primitives.runs.recording import write_recording
-
+    def write_report(self) -> None:
+        """Plots and the Rerun recording of the run's metrics."""
         self.metrics.flush()
-        write_plots(self.layout)
-        write_recording(self.layout)
-
+        finish_report(self.layout)
 
 def _load_checkpoint(path: Path) -> dict[str, Any]:
     try:
-        blob = torch.load(path, map_location="cpu", weights_only=True)
+        blob = torch.load(io.BytesIO(read_verified(path)), map_location="cpu", weights_only=True)
         _ = blob["actor_state_dict"], blob["iter"], blob["infos"]["iterations"], blob["infos"]["episodes"]
     except Exception as error:  # torch raises many types for a damaged file
         raise ValueError(

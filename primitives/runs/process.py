@@ -8,12 +8,12 @@ import threading
 from collections.abc import Iterator
 from typing import Any
 
-import torch
-
 
 @contextlib.contextmanager
 def torch_threads(threads: int) -> Iterator[None]:
     """Within the block, torch uses ``threads`` intra-op threads."""
+    import torch  # here, so that reading a run directory never imports torch
+
     previous = torch.get_num_threads()
     torch.set_num_threads(threads)
     try:
