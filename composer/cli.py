@@ -22,7 +22,7 @@ from composer.task_parser import load_task
 from composer.transfer import TRANSFER_WORLDS, TransferConfig, evaluate
 from composer.variations import KNOWN as VARIATION_KEYS
 from composer.variations import load_variations, parse_assignments
-from primitives.atomic import atomic_write_json
+from primitives.atomic import atomic_write_json, check_writable
 
 DEFAULT_VIEWER_URL = "rerun+http://127.0.0.1:9876/proxy"
 """Where ``--connect`` streams to when given without a URL (a local ``rerun`` viewer)."""
@@ -42,7 +42,8 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     compose.add_argument("--json", help="also write the outcomes as JSON here")
     compose.add_argument("--scripted", action="store_true",
                          help="run every step with the scripted controller instead of the registry's exports")
-    compose.add_argument("--no-guard", action="store_true", help="switch the safety guard off")
+    compose.add_argument("--guard", action=argparse.BooleanOptionalAction, default=None,
+                         help="let the safety guard brake, or not (default: the task file's guard setting)")
     compose.add_argument("--skip-chain-check", action="store_true", help="run even if steps cannot chain")
     _add_connect(compose)
     compose.set_defaults(func=run_compose)
@@ -63,7 +64,8 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     ev.add_argument("--rrd", help="recording to write (default OUT/transfer.rrd)")
     ev.add_argument("--record-episodes", type=int, default=1,
                     help="episodes per world and primitive recorded in full (default 1)")
-    ev.add_argument("--guard", action="store_true", help="let the safety guard brake (default: primitives alone)")
+    ev.add_argument("--guard", action=argparse.BooleanOptionalAction, default=False,
+                    help="let the safety guard brake, or not (default --no-guard: the primitives alone)")
     ev.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="variations",
                     help="vary every world or its env, e.g. goal_distance=7, front_wall=none, half_width=1.5, "
                          f"wheel_friction=0.7; keys: {', '.join(VARIATION_KEYS)}")
@@ -106,8 +108,11 @@ def _warn_stream(recorder: RunRecorder) -> None:
 def run_compose(args: argparse.Namespace) -> int:
     """``primitives compose``: check the chaining, run, print per-step and per-task outcomes, record."""
     task = load_task(args.task)
-    if args.no_guard:
-        task = replace(task, guard=replace(task.guard, enabled=False))
+    rrd = Path(args.rrd) if args.rrd else Path("runs/compose") / f"{task.name}-seed{args.seed}.rrd"
+    for path in (rrd, *([Path(args.json)] if args.json else [])):
+        check_writable(path.parent)  # before the episodes, not after them
+    if args.guard is not None:
+        task = replace(task, guard=replace(task.guard, enabled=args.guard))
     try:
         skills = skills_for(task, scripted=args.scripted)
     except ValueError as error:
@@ -120,7 +125,6 @@ def run_compose(args: argparse.Namespace) -> int:
         print("  " + handoff.describe())
     if not args.skip_chain_check:
         report.raise_if_broken(task)
-    rrd = Path(args.rrd) if args.rrd else Path("runs/compose") / f"{task.name}-seed{args.seed}.rrd"
     with RunRecorder(rrd, connect=args.connect, name=f"compose {task.name}") as recorder, \
             TaskRunner(task, skills, observer=recorder) as runner:
         results = runner.run(args.episodes, args.seed)
@@ -157,8 +161,10 @@ def run_evaluate(args: argparse.Namespace) -> int:
     variations.update(parse_assignments(args.variations))
     config = TransferConfig(worlds, args.episodes, args.seed, args.episode_steps, args.guard, args.record_episodes,
                             variations)
-    out = Path(args.out)
-    _run_transfer(skills, config, out, Path(args.rrd) if args.rrd else out / "transfer.rrd", args.connect)
+    out = check_writable(args.out)
+    rrd = Path(args.rrd) if args.rrd else out / "transfer.rrd"
+    check_writable(rrd.parent)
+    _run_transfer(skills, config, out, rrd, args.connect)
     return 0
 
 
@@ -188,7 +194,7 @@ def run_demo(args: argparse.Namespace) -> int:
     print(note)
     skills = [skill] if skill.version == SCRIPTED_VERSION else [skill, scripted_skill()]
     config = TransferConfig(TRANSFER_WORLDS, args.episodes, 0, 400, False, args.episodes)
-    out = Path(args.out)
+    out = check_writable(args.out)
     _run_transfer(skills, config, out, out / "transfer.rrd", None)
     return 0
 

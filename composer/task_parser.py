@@ -137,8 +137,16 @@ class _Parser(StepParser):
 
 
 
+MAX_TASK_BYTES = 256 * 1024
+"""Largest task file read (a 100-step route is about 10 KB)."""
+MAX_STEPS = 200
+"""Most steps in one task: each writes its own part of the recording on every episode."""
+
+
 def parse_task(text: str, source: str = "<task>", default_name: str = "task") -> Task:
     """Validate a task file's text; raises ``TaskError`` naming every bad line and the expected value."""
+    if len(text.encode("utf-8")) > MAX_TASK_BYTES:
+        raise TaskError(f"{source}: {len(text.encode('utf-8'))} bytes; a task file holds at most {MAX_TASK_BYTES}")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -147,12 +155,16 @@ def parse_task(text: str, source: str = "<task>", default_name: str = "task") ->
     task = parser.parse(data, default_name)
     if parser.errors:
         raise TaskError("\n".join(parser.errors))
+    if len(task.steps) > MAX_STEPS:
+        raise TaskError(f"{source}: {len(task.steps)} steps; a task holds at most {MAX_STEPS}")
     return task
 
 
 def load_task(name_or_path: str | Path) -> Task:
     """Read and validate a task file (a path, or the name of a shipped task such as ``"route"``)."""
     path = task_path(name_or_path)
+    if path.stat().st_size > MAX_TASK_BYTES:
+        raise TaskError(f"{path}: {path.stat().st_size} bytes; a task file holds at most {MAX_TASK_BYTES}")
     return parse_task(path.read_text(encoding="utf-8"), str(path), path.stem)
 
 

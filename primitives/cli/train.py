@@ -180,6 +180,11 @@ def handler(args: argparse.Namespace) -> int:
     from primitives.learners.resolve import resolve_config
 
     async_env = not args.sync_env and (os.cpu_count() or 1) >= 2
+    if args.register:
+        from primitives.atomic import check_writable
+        from primitives.export import resolve_store_root
+
+        check_writable(resolve_store_root(args.store))  # before training, not after it
     if args.resume is not None:
         _check_resume_alone(args)
         if _finish_report_only(args.resume):

@@ -85,6 +85,8 @@ class LearnerConfig:
                      "eval_episodes", "torch_threads", "keep_checkpoints"):
             _check(name, getattr(self, name), getattr(self, name) >= 1, ">= 1")
         _check("learning_starts", self.learning_starts, self.learning_starts >= 0, ">= 0")
+        _check("buffer_size", self.buffer_size, self.buffer_size >= self.batch_size,
+               f">= batch_size ({self.batch_size}), so that a batch is drawn from at least as many transitions")
         _check("seed", self.seed, self.seed >= 0, ">= 0")
         _check("gamma", self.gamma, 0.0 <= self.gamma <= 1.0, "in [0, 1]")
         _check("tau", self.tau, 0.0 < self.tau <= 1.0, "in (0, 1]")

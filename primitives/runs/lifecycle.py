@@ -25,6 +25,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, Protocol
 
+from primitives.atomic import check_writable
 from primitives.runs.process import sigterm_as_interrupt, torch_threads
 from primitives.runs.layout import RunLayout
 from primitives.runs.status import write_status
@@ -41,8 +42,7 @@ class RunLock:
     """An exclusive, advisory lock on one run directory, held until ``release`` (or process exit)."""
 
     def __init__(self, root: str | Path) -> None:
-        self.path = Path(root) / LOCK_NAME
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.path = check_writable(root) / LOCK_NAME
         fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)

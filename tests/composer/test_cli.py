@@ -105,3 +105,27 @@ def test_evaluate_applies_variations_from_set_and_a_file(tmp_path, capsys):
     data = json.loads((out / "transfer.json").read_text())
     assert data["config"]["variations"] == {"goal_distance": 2.0, "wheel_friction": 0.8}
     assert data["rows"][0]["arrive_rate"] == 1.0 and data["episodes"][0]["final_distance"] < 0.2
+
+
+def test_unwritable_outputs_are_refused_before_any_episode_runs(tmp_path, monkeypatch):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a directory")
+    task = tmp_path / "route.toml"
+    task.write_text(task_toml(steps=ROUTE))
+    monkeypatch.setattr(cli, "TaskRunner", None)  # would fail loudly if a run started
+    monkeypatch.setattr(cli, "evaluate", None)
+    with pytest.raises(PermissionError, match=f"cannot write to {blocker}/out"):
+        run("compose", str(task), "--scripted", "--json", str(blocker / "out" / "o.json"))
+    with pytest.raises(PermissionError, match=f"cannot write to {blocker}"):
+        run("compose", str(task), "--scripted", "--rrd", str(blocker / "r.rrd"))
+    with pytest.raises(PermissionError, match=f"cannot write to {blocker}/ev"):
+        run("evaluate", "forward-to-goal@scripted", "--out", str(blocker / "ev"))
+
+
+def test_guard_flags_read_the_same_in_compose_and_evaluate():
+    parser = argparse.ArgumentParser(prog="primitives")
+    cli.add_parsers(parser.add_subparsers(dest="command", required=True))
+    assert parser.parse_args(["compose", "route"]).guard is None  # the task file decides
+    assert parser.parse_args(["compose", "route", "--no-guard"]).guard is False
+    assert parser.parse_args(["evaluate", "forward-to-goal"]).guard is False
+    assert parser.parse_args(["evaluate", "forward-to-goal", "--guard"]).guard is True

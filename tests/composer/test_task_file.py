@@ -104,3 +104,15 @@ def test_line_index_finds_dotted_inline_and_multiline_keys():
 def test_a_missing_task_file_lists_the_shipped_ones(tmp_path):
     with pytest.raises(FileNotFoundError, match="shipped task: .*route"):
         load_task(tmp_path / "nope.toml")
+
+
+def test_oversized_task_files_and_tasks_with_too_many_steps_are_refused(tmp_path):
+    leg = ("{ ahead = 1.0 }", "{ reached = 0.5, timeout = 50 }", "")
+    many = task_toml(steps=[leg] * 201)
+    with pytest.raises(TaskError, match="201 steps; a task holds at most 200"):
+        parse_task(many, "many.toml")
+    assert len(parse_task(task_toml(steps=[leg] * 200), "fine.toml").steps) == 200
+    huge = tmp_path / "huge.toml"
+    huge.write_text(task_toml(steps=[leg]) + "# padding\n" * 40_000)
+    with pytest.raises(TaskError, match=r"huge.toml: \d+ bytes; a task file holds at most 262144"):
+        load_task(huge)

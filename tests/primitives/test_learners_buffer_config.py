@@ -67,6 +67,7 @@ def test_sampling_an_empty_buffer_is_a_clear_error():
         ({"hidden_dims": (400,)}, "hidden_dims must be two positive widths"),
         ({"matmul_dtype": "float16"}, "matmul_dtype must be one of"),
         ({"actor_lr": 0.0}, "actor_lr must be > 0"),
+        ({"buffer_size": 1, "batch_size": 100}, r"buffer_size must be >= batch_size \(100\)"),
     ],
 )
 def test_config_refuses_bad_values_saying_what_is_expected(overrides, message):

@@ -79,3 +79,14 @@ def test_an_unknown_env_argument_or_an_infinite_rate_is_refused_before_any_run_e
     assert main(["train", "--out", str(tmp_path / "y"), *SMALL, "--actor-lr", "inf"]) == 2
     assert "actor_lr must be a finite number, got inf" in capsys.readouterr().err
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+
+
+def test_unwritable_run_or_store_directories_are_refused_before_training(tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a directory")
+    assert main(["train", "--out", str(blocker / "run"), *SMALL]) == 2
+    assert f"cannot write to {blocker / 'run'}" in capsys.readouterr().err
+    out = tmp_path / "run"
+    assert main(["train", "--out", str(out), "--register", "--store", str(blocker / "store"), *SMALL]) == 2
+    assert f"cannot write to {blocker / 'store'}" in capsys.readouterr().err
+    assert not out.exists()  # refused before a run directory was made
