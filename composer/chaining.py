@@ -125,7 +125,8 @@ def _start_ranges(task: Task, i: int, legs: list[tuple[np.ndarray, np.ndarray]])
         previous = task.steps[i - 1]
         if previous.until.reached is None:
             return {"speed": (0.0, TOP_SPEED), "goal_distance": (0.0, math.inf), "goal_bearing": (0.0, math.pi),
-                    "collided": (0.0, 0.0 if previous.until.collision else 1.0), "steps": (0.0, 0.0)}
+                    "collided": (0.0, 0.0 if previous.until.collision else 1.0),
+                    "steps": (0.0, float(task.switch.max_wait))}
         r = previous.until.reached
         end, direction = legs[i - 1][0], legs[i][1]
         ring = np.stack([np.cos(_RING), np.sin(_RING)], axis=1)
@@ -138,7 +139,8 @@ def _start_ranges(task: Task, i: int, legs: list[tuple[np.ndarray, np.ndarray]])
     directions = np.arctan2(to_goal[:, 1], to_goal[:, 0])
     bearings = [abs(wrap_angle(float(d - h))) for d in directions for h in headings]
     return {"speed": speed, "goal_distance": (float(distances.min()), float(distances.max())),
-            "goal_bearing": (min(bearings), max(bearings)), "collided": collided, "steps": (0.0, 0.0)}
+            "goal_bearing": (min(bearings), max(bearings)), "collided": collided,
+            "steps": (0.0, float(task.switch.max_wait))}  # a step may wait up to max_wait steps to start
 
 
 def check_chaining(task: Task, initiation: Sequence[tuple[Condition, ...]] | None = None) -> ChainReport:

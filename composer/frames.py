@@ -82,7 +82,7 @@ def quantities(obs: np.ndarray, goal: np.ndarray, *, collided: bool, steps: int)
     | ``goal_distance``| planar distance from the base to the goal                     | m    |
     | ``goal_bearing``| absolute angle between the car's nose and the direction to the goal | rad |
     | ``collided``    | 1 if the last env step touched a wall, else 0                  | -    |
-    | ``steps``       | env steps taken in the current task step                       | -    |
+    | ``steps``       | env steps taken in the current task step, waiting included     | -    |
     """
     position = np.asarray(obs[OBS_LAYOUT["position"]], dtype=np.float64)
     velocity = np.asarray(obs[OBS_LAYOUT["linear_velocity"]], dtype=np.float64)

@@ -3,9 +3,10 @@
 Per env step the runner (1) re-expresses the env's episode-frame observation in the step's task
 frame (``composer.frames``), (2) asks the skill for an action, (3) passes it through the switch's
 rate limit (``composer.switch``) and the guard (``composer.guard``), (4) steps the env, and (5)
-computes the step's reward with the primitive's objective in the step's task frame (so a leg that
-runs along any direction is rewarded as its primitive was trained). For a one-step task with the
-world's goal the step frame is the episode frame and this reward is the env's own.
+computes the step's reward with that step's primitive's measure (``PrimitiveSpec.measure``;
+forward-to-goal's is the thesis's equations 1-5) in the step's task frame, so a leg that runs along
+any direction is scored as its primitive is. The env's own objective is used only for a primitive
+without a measure. The env is reached through its public methods (``car_pose``, ``lidar_origin``).
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ class TaskRunner:
         self.env = make_task_env(task) if env is None else env
         self.guard = SafetyGuard(task.guard)
         self.switch = ActionSwitch(task.switch)
+        self.measures = [_measure(step.primitive, self.env) for step in task.steps]
 
     def run(self, episodes: int, seed: int = 0) -> list[EpisodeResult]:
         """``episodes`` episodes; episode ``k`` is reset with seed ``seed + k``."""
@@ -73,6 +75,12 @@ class TaskRunner:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def _measure(primitive: str, env):
+    """The objective that scores ``primitive``'s steps: its spec's ``measure``, else the env's own."""
+    make = get_spec(primitive).measure
+    return make() if make is not None else env.unwrapped.objective
 
 
 class _Episode:
@@ -125,6 +133,8 @@ class _Episode:
             self.runner.switch.begin_switch()
         self.totals = {"reward": 0.0, "brakes": 0}
         self.components: dict[str, float] = {}
+        self.objective = self.runner.measures[i]
+        self.step_steps = 0
 
         conditions = tuple(skill.initiation) + tuple(step.start_when)
         waited, failing = 0, self._failing(conditions, goal)
@@ -171,7 +181,7 @@ class _Episode:
     def _failing(self, conditions, goal: np.ndarray) -> tuple[str, ...]:
         """The start conditions that do not hold now, as lines like ``"speed <= 0.6 (is 0.91)"``."""
         step_obs = step_observation(self.obs, self.frame, goal)
-        q = quantities(step_obs, goal_in_frame(self.frame, goal), collided=self.last_collided, steps=0)
+        q = quantities(step_obs, goal_in_frame(self.frame, goal), collided=self.last_collided, steps=self.step_steps)
         return tuple(
             f"{c.quantity} {c.op} {c.value:g} (is {q[c.quantity]:.2f})"
             for c in conditions
@@ -198,6 +208,7 @@ class _Episode:
         runner.switch.commit(action)
         self.obs, _, terminated, _, info = runner.env.step(np.asarray(action, dtype=np.float32))
         self.episode_step += 1
+        self.step_steps += 1
         collided = bool(info["collided"])
         self.last_collided = collided
         self.collided_any |= collided
@@ -205,7 +216,7 @@ class _Episode:
 
         step_obs = step_observation(self.obs, self.frame, goal)
         local_goal = goal_in_frame(self.frame, goal)
-        q = quantities(step_obs, local_goal, collided=collided, steps=0)
+        q = quantities(step_obs, local_goal, collided=collided, steps=self.step_steps)
         reward, components = self._reward(step_obs, local_goal, collided, q["goal_distance"], action)
         self.totals["reward"] += reward
         self.totals["brakes"] += int(decision.brake)
@@ -229,19 +240,18 @@ class _Episode:
             goal_reached=distance <= self.env.goal_radius,
             action=np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0),
         )
-        reward, components = self.env.objective.reward(situation)
+        reward, components = self.objective.reward(situation)
         return float(reward), {k: float(v) for k, v in components.items()}
 
     def _tick(self, index, phase, goal, reward, components, policy_action, action, decision, collided, distance):
-        p, body = self.env._p, self.env.car.body
-        position, orientation = p.getBasePositionAndOrientation(body)
-        lidar_origin = p.getLinkState(body, self.env.car.lidar_link)[0]
+        position, orientation = self.env.car_pose()
+        lidar_origin = self.env.lidar_origin()
         episode_frame = self.env.task_frame
         points = episode_frame.points_to_world(self.obs[OBS_LAYOUT["lidar_hit_point"]].reshape(-1, 3))
         goal_world = episode_frame.points_to_world(np.array([goal[0], goal[1], 0.0]))[:2]
         return Tick(
             self.episode_step - 1, index, phase,
-            np.asarray(position), np.asarray(orientation), np.asarray(lidar_origin),
+            position, orientation, lidar_origin,
             points, self.obs[OBS_LAYOUT["lidar_hit_fraction"]] < 1.0, goal_world, reward, components,
             np.asarray(policy_action, dtype=np.float64), np.asarray(action, dtype=np.float64), decision, collided,
             distance,

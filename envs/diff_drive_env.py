@@ -303,6 +303,15 @@ class DiffDriveEnv(gym.Env):
         """(2,) the current goal in the task frame."""
         return self._goal.copy()
 
+    def car_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The car's base position (3,) and orientation quaternion (x, y, z, w) (4,), world frame."""
+        position, orientation = self._base_pose(self.car.body)
+        return np.asarray(position, dtype=np.float64), np.asarray(orientation, dtype=np.float64)
+
+    def lidar_origin(self) -> np.ndarray:
+        """(3,) where the lidar's rays start, world frame."""
+        return np.asarray(self._p.getLinkState(self.car.body, self.car.lidar_link)[0], dtype=np.float64)
+
     def render(self):
         """An RGB frame (240, 320, 3) uint8 from a chase camera, through PyBullet's TinyRenderer."""
         if self.render_mode != "rgb_array":

@@ -79,6 +79,8 @@ class PrimitiveSpec:
         training: preset name -> ``TrainingSetup``; a preset without one trains in ``train_world``.
         baseline: builds the primitive's scripted controller (``act(obs) -> action``), the floor a
             learned version must beat and the warm-up policy of ``warmup="scripted"``; None if none.
+        measure: builds the objective (``envs.Objective``) that scores this primitive's steps of a
+            composed task, whatever reward its version trained on; None: the task env's own.
     """
 
     name: str
@@ -103,6 +105,7 @@ class PrimitiveSpec:
     sensor: Mapping[str, Any] = field(default_factory=dict)
     training: Mapping[str, TrainingSetup] = field(default_factory=dict)
     baseline: Callable[[], Any] | None = None
+    measure: Callable[[], Any] | None = None
 
     def run_setup(
         self,

@@ -113,3 +113,24 @@ def test_runner_refuses_skills_that_do_not_match_the_steps():
     other = replace(make_skill(Seek()), primitive="turn-in-place")
     with pytest.raises(ValueError, match="runs 'forward-to-goal' but was given skill 'turn-in-place@standin'"):
         TaskRunner(task, [other, other])
+
+
+def test_each_step_is_scored_by_its_primitives_measure_not_the_envs_objective():
+    from primitives.forward_to_goal.env import make_env
+
+    task = transfer_task("continuous-path", episode_steps=40)
+    env = make_env("continuous-path", reward="arrive", terminate_on_collision=False)  # not what the spec measures
+    ticks = Ticks()
+    with TaskRunner(task, [make_skill(Seek())], observer=ticks, env=env) as runner:
+        runner.run_episode(0, seed=2)
+    env.close()
+    assert set(ticks.ticks[0].reward_components) == {"collision", "closeness", "linear_velocity", "angular_velocity"}
+
+
+def test_the_steps_quantity_counts_the_steps_env_steps():
+    task = build_task(steps=[("{ ahead = 3.0 }", "{ timeout = 20 }",
+                              'start_when = [ { quantity = "steps", op = ">=", value = 4 } ]')],
+                      extra="[switch]\nmax_wait = 10\n")
+    with TaskRunner(task, [make_skill(Seek())]) as runner:
+        (step,) = runner.run_episode(0, seed=0).steps
+    assert (step.outcome, step.wait_steps, step.steps) == ("timeout", 4, 20)
