@@ -13,7 +13,6 @@ An unknown key is refused with the list of known ones before anything runs.
 
 from __future__ import annotations
 
-import json
 import math
 import tomllib
 from collections.abc import Mapping
@@ -22,6 +21,7 @@ from typing import Any
 
 from envs import World, get_world
 from envs.worlds import WORLD_VARIATIONS, vary_world
+from primitives.assignments import parse_key_values
 
 ENV_VARIATIONS = {
     "goal_radius": "metres within which the goal counts as reached",
@@ -59,17 +59,8 @@ def apply_variations(world: str | World, variations: Mapping[str, Any]) -> tuple
 
 
 def parse_assignments(pairs: list[str]) -> dict[str, Any]:
-    """``["KEY=VALUE", ...]`` as a dict; values are JSON (``7``, ``[1, 2]``, ``true``) or plain strings."""
-    out: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, text = pair.partition("=")
-        if not sep or not key.strip():
-            raise ValueError(f"--set expects KEY=VALUE, got {pair!r}; known keys: {', '.join(KNOWN)}")
-        try:
-            out[key.strip()] = json.loads(text)
-        except json.JSONDecodeError:
-            out[key.strip()] = text
-    return check_variations(out)
+    """``["KEY=VALUE", ...]`` as a checked dict; values are JSON (``7``, ``[1, 2]``, ``true``) or plain strings."""
+    return check_variations(parse_key_values(pairs, "--set", KNOWN))
 
 
 def load_variations(path: str | Path) -> dict[str, Any]:

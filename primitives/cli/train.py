@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from primitives.assignments import parse_key_values
 from primitives.learners.config import field_docs, parse_value
 from primitives.learners.ppo.config import field_docs as ppo_field_docs
 from primitives.learners.ppo.config import parse_value as ppo_parse_value
@@ -95,19 +96,6 @@ def _overrides(args: argparse.Namespace, algo: str | None = None) -> dict[str, A
     if args.steps is not None:
         values["total_steps"] = args.steps
     return values
-
-
-def _env_kwargs(pairs: list[str]) -> dict[str, Any]:
-    kwargs = {}
-    for pair in pairs:
-        key, sep, text = pair.partition("=")
-        if not sep or not key:
-            raise ValueError(f"--env expects KEY=VALUE, got {pair!r}")
-        try:
-            kwargs[key] = json.loads(text)
-        except json.JSONDecodeError:
-            kwargs[key] = text
-    return kwargs
 
 
 def _check_resume_alone(args: argparse.Namespace) -> None:
@@ -199,14 +187,14 @@ def handler(args: argparse.Namespace) -> int:
 
             config = resolve_ppo_config(
                 primitive, preset, world=args.world, max_episode_steps=args.max_episode_steps,
-                env_kwargs=_env_kwargs(args.env), **_overrides(args, algo),
+                env_kwargs=parse_key_values(args.env, "--env"), **_overrides(args, algo),
             )
             out = args.out or default_run_dir(primitive, algo, preset, config.hyperparameters.seed)
             trainer = PPOTrainer.create(config, out)
         else:
             config = resolve_config(
                 primitive, algo, preset, world=args.world, max_episode_steps=args.max_episode_steps,
-                env_kwargs=_env_kwargs(args.env), **_overrides(args, algo),
+                env_kwargs=parse_key_values(args.env, "--env"), **_overrides(args, algo),
             )
             out = args.out or default_run_dir(primitive, algo, preset, config.hyperparameters.seed)
             trainer = OffPolicyTrainer.create(config, out, async_env=async_env)
