@@ -15,7 +15,8 @@ MATMUL_DTYPES = ("float32", "bfloat16")
 """Precisions the updates' matrix products may run in."""
 WARMUPS = ("random", "scripted")
 """Warm-up policies: uniform random actions, or the primitive's scripted baseline with exploration noise."""
-_ADDED_FIELDS = {"warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity"}
+_ADDED_FIELDS = {"warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
+                 "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05}
 """Fields added after a config format was fixed, with the value a config written before them meant."""
 
 
@@ -67,6 +68,12 @@ class LearnerConfig:
     """fixed observation encoder in front of both networks (primitives.learners.encoders), part of the export"""
     critic_layer_norm: bool = False
     """LayerNorm (no learned scale) on the critics' hidden layers (RLPD's stabiliser)"""
+    smoothness_temporal: float = 0.0
+    """CAPS's temporal smoothness: weight of mean ||pi(s) - pi(s')|| in the actor's loss; 0: off"""
+    smoothness_spatial: float = 0.0
+    """CAPS's spatial smoothness: weight of mean ||pi(s) - pi(s + noise)|| in the actor's loss; 0: off"""
+    smoothness_sigma: float = 0.05
+    """std of the spatial smoothness noise, in the actor's normalised feature units"""
     normalize_obs: bool = False
     """running mean/std observation normalisation, kept inside the actor (so exports take raw obs)"""
     eval_every: int = 5_000
@@ -93,7 +100,8 @@ class LearnerConfig:
         _check("noise_theta", self.noise_theta, 0.0 < self.noise_theta <= 1.0, "in (0, 1]")
         for name in ("actor_lr", "critic_lr"):
             _check(name, getattr(self, name), getattr(self, name) > 0.0, "> 0")
-        for name in ("exploration_noise", "policy_noise", "noise_clip"):
+        for name in ("exploration_noise", "policy_noise", "noise_clip", "smoothness_temporal", "smoothness_spatial",
+                     "smoothness_sigma"):
             _check(name, getattr(self, name), getattr(self, name) >= 0.0, ">= 0")
         ok = len(self.hidden_dims) == 2 and all(int(h) >= 1 for h in self.hidden_dims)
         _check("hidden_dims", self.hidden_dims, ok, "two positive widths, e.g. 400,300")
@@ -101,7 +109,8 @@ class LearnerConfig:
         _check("matmul_dtype", self.matmul_dtype, self.matmul_dtype in MATMUL_DTYPES, f"one of {MATMUL_DTYPES}")
         _check("warmup", self.warmup, self.warmup in WARMUPS, f"one of {WARMUPS}")
         _check("prior_fraction", self.prior_fraction, 0.0 <= self.prior_fraction < 1.0, "in [0, 1)")
-        for name in ("gamma", "tau", "actor_lr", "critic_lr", "exploration_noise", "policy_noise", "noise_clip"):
+        for name in ("gamma", "tau", "actor_lr", "critic_lr", "exploration_noise", "policy_noise", "noise_clip",
+                     "smoothness_temporal", "smoothness_spatial", "smoothness_sigma"):
             _check(name, getattr(self, name), math.isfinite(getattr(self, name)), "a finite number")
 
     def replace(self, **overrides: Any) -> LearnerConfig:

@@ -7,7 +7,10 @@ One update, on a batch ``(s, a, r, s', terminated)``:
    ``y = r + gamma (1 - terminated) min_i Q_target_i(s', a')`` (clipped double-Q).
 2. Critics: minimise ``sum_i mean((Q_i(s, a) - y)^2)`` (the thesis's Loss(Q)).
 3. Every ``policy_delay`` updates: the actor maximises ``Q_1(s, pi(s))`` (loss ``-mean Q_1``), then
-   every target moves ``target <- (1 - tau) target + tau online``.
+   every target moves ``target <- (1 - tau) target + tau online``. With CAPS's regularisers (Mysore
+   et al. 2021) the actor's loss adds ``smoothness_temporal * mean ||pi(s) - pi(s')||`` (an action
+   should not jump between consecutive states) and ``smoothness_spatial * mean ||pi(s) - pi(s~)||``
+   with ``s~ = s + N(0, smoothness_sigma)`` in feature units (nor between nearby states).
 
 DDPG is this rule with one critic, ``policy_delay`` 1 and no smoothing (``primitives.learners.ddpg``).
 The critics read what the actor's layers read: the observation after the actor's encoder and
@@ -77,7 +80,15 @@ class TD3(OffPolicyAlgorithm):
 
         actor_loss = None
         if self.updates % c.policy_delay == 0:
-            actor_loss = -self._critic.module.q1(obs, self._actor.module(obs)).float().mean()
+            action = self._actor.module(obs)
+            actor_loss = -self._critic.module.q1(obs, action).float().mean()
+            if c.smoothness_temporal > 0.0:
+                jump = (action - self._actor.module(next_obs)).float().norm(dim=-1).mean()
+                actor_loss = actor_loss + c.smoothness_temporal * jump
+            if c.smoothness_spatial > 0.0:
+                nearby = obs + (torch.randn_like(obs.float()) * c.smoothness_sigma).to(dtype)
+                actor_loss = actor_loss + c.smoothness_spatial * (action - self._actor.module(nearby)).float().norm(
+                    dim=-1).mean()
             self._actor.step(actor_loss)  # the critics get no gradient from the actor's loss
             self._actor_target.follow(self._actor, c.tau)
             self._critic_target.follow(self._critic, c.tau)

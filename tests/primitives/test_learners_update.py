@@ -189,3 +189,31 @@ def test_critic_evaluates_its_networks_together_and_q1_is_the_first():
 def test_ddpg_refuses_a_td3_config_naming_the_fields():
     with pytest.raises(ValueError, match=r"n_critics=1.*policy_delay=1.*n_critics=2.*policy_delay=2"):
         make_ddpg(OBS, ACT, _config())
+
+
+@pytest.mark.parametrize(("field", "pair"), [("smoothness_temporal", "next"), ("smoothness_spatial", "nearby")])
+def test_caps_smoothness_adds_the_action_jump_to_the_actor_loss_and_shrinks_it(field, pair):
+    batch = _batch()
+    jumps = {}
+    for weight in (0.0, 1.0):
+        learner = _build(policy_delay=1, smoothness_sigma=0.5, **{field: weight})
+        _constant_critic(learner.critic, (2.5, -7.0))  # flat Q: only the regulariser can move the actor
+        for group in learner._critic.optimizer.param_groups:
+            group["lr"] = 0.0
+
+        def jump(learner=learner):
+            with torch.no_grad():
+                obs = learner.actor.features(batch.obs)
+                other = learner.actor.features(batch.next_obs) if pair == "next" else obs + 0.5 * torch.randn(
+                    obs.shape, generator=torch.Generator().manual_seed(3))
+                policy = learner._actor.module
+                return (policy(obs) - policy(other)).norm(dim=-1).mean().item()
+
+        before = jump()
+        losses = learner.update(batch)
+        assert losses.actor_loss.item() > -2.5 if weight else losses.actor_loss.item() == pytest.approx(-2.5)
+        for _ in range(30):
+            learner.update(batch)
+        jumps[weight] = (before, jump())
+    assert jumps[0.0][1] == pytest.approx(jumps[0.0][0])  # flat Q, no regulariser: the actor does not move
+    assert jumps[1.0][1] < 0.5 * jumps[1.0][0]
