@@ -2,31 +2,32 @@
 
 from __future__ import annotations
 
-import ast
 import dataclasses
-import inspect
 import math
-import typing
 from dataclasses import dataclass
-from functools import cache
-from typing import Any
+from typing import Any, ClassVar
+
+from primitives.learners.hyperparameters import Hyperparameters
+from primitives.learners.hyperparameters import check as _check
 
 MATMUL_DTYPES = ("float32", "bfloat16")
 """Precisions the updates' matrix products may run in."""
 WARMUPS = ("random", "scripted")
 """Warm-up policies: uniform random actions, or the primitive's scripted baseline with exploration noise."""
-_ADDED_FIELDS = {"warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
-                 "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05}
-"""Fields added after a config format was fixed, with the value a config written before them meant."""
 
 
 @dataclass(frozen=True)
-class LearnerConfig:
+class LearnerConfig(Hyperparameters):
     """The hyperparameters of one off-policy run; a preset is one of these (``PrimitiveSpec.presets``).
 
     The defaults are the thesis's TD3 (table 3 and table 4); its EXPLORATION = 5,000,000 is the
     upper bound on steps of the TD3 reference code, while table 4 trains TD3 for 200k steps.
     """
+
+    added_fields: ClassVar[dict[str, Any]] = {
+        "warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
+        "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
+    }
 
     seed: int = 0
     """seed of every random stream: networks, exploration, replay sampling, the env (SEED)"""
@@ -113,82 +114,20 @@ class LearnerConfig:
                      "smoothness_temporal", "smoothness_spatial", "smoothness_sigma"):
             _check(name, getattr(self, name), math.isfinite(getattr(self, name)), "a finite number")
 
-    def replace(self, **overrides: Any) -> LearnerConfig:
-        """A copy with some fields changed; an unknown name is refused with the known ones."""
-        unknown = sorted(set(overrides) - set(field_docs()))
-        if unknown:
-            raise ValueError(f"unknown hyperparameter(s) {unknown}; known: {', '.join(field_docs())}")
-        return dataclasses.replace(self, **overrides)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready fields (``hidden_dims`` as a list)."""
-        data = dataclasses.asdict(self)
-        data["hidden_dims"] = list(self.hidden_dims)
-        return data
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> LearnerConfig:
-        """Rebuild from ``to_dict`` output; unknown or missing names raise ValueError."""
-        known = set(field_docs())
-        data = {**_ADDED_FIELDS, **data}
-        unknown, missing = sorted(set(data) - known), sorted(known - set(data))
-        if unknown or missing:
-            raise ValueError(f"hyperparameters do not match this version: unknown {unknown}, missing {missing}")
-        return cls(**{**data, "hidden_dims": tuple(data["hidden_dims"])})
-
-
-def _check(name: str, value: Any, ok: bool, expected: str) -> None:
-    if not ok:
-        raise ValueError(f"{name} must be {expected}, got {value!r}")
-
-
-@cache
-def dataclass_field_docs(cls: type) -> dict[str, str]:
-    """Field name -> the docstring line under it in ``cls``'s source (the CLI's help texts)."""
-    tree = ast.parse(inspect.getsource(cls))
-    body = tree.body[0].body
-    docs: dict[str, str] = {}
-    for node, after in zip(body, body[1:], strict=False):
-        if isinstance(node, ast.AnnAssign) and isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant):
-            docs[node.target.id] = str(after.value.value)
-    return docs
-
-
-def parse_field_value(cls: type, name: str, text: str) -> Any:
-    """A command-line string as the type of ``cls``'s field ``name`` (``400,300`` for tuples, true/false)."""
-    hints = typing.get_type_hints(cls)
-    if name not in hints:
-        raise ValueError(f"unknown {cls.__name__} field {name!r}; known: {', '.join(dataclass_field_docs(cls))}")
-    kind = typing.get_origin(hints[name]) or hints[name]
-    try:
-        if kind is bool:
-            lowered = text.strip().lower()
-            if lowered not in ("true", "false", "1", "0", "yes", "no"):
-                raise ValueError
-            return lowered in ("true", "1", "yes")
-        if kind is tuple:
-            return tuple(int(part) for part in text.split(","))
-        if kind is int:
-            return int(float(text)) if "e" in text.lower() else int(text)
-        return kind(text)
-    except ValueError:
-        raise ValueError(f"{name} expects a {kind.__name__}, got {text!r}") from None
-
 
 def field_docs() -> dict[str, str]:
-    """``LearnerConfig``'s field name -> its docstring line."""
-    return dataclass_field_docs(LearnerConfig)
+    """``LearnerConfig``'s field name -> its help text."""
+    return LearnerConfig.field_docs()
 
 
 def field_types() -> dict[str, type]:
     """Field name -> its Python type (``tuple`` for ``hidden_dims``)."""
-    hints = typing.get_type_hints(LearnerConfig)
-    return {name: typing.get_origin(hints[name]) or hints[name] for name in field_docs()}
+    return LearnerConfig.field_types()
 
 
 def parse_value(name: str, text: str) -> Any:
     """A command-line string as the type of ``LearnerConfig`` field ``name``."""
-    return parse_field_value(LearnerConfig, name, text)
+    return LearnerConfig.parse_value(name, text)
 
 
 CONFIG_FORMAT = 1

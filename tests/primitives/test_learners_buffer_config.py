@@ -1,11 +1,14 @@
 """The replay buffer and the learner config."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from primitives.forward_to_goal.presets import PRESETS
 from primitives.learners import LearnerConfig, ReplayBuffer, RunConfig, resolve_config
 from primitives.learners.config import field_docs, parse_value
+from primitives.learners.hyperparameters import Hyperparameters
 
 
 def _build_buffer(capacity=4, seed=0) -> ReplayBuffer:
@@ -76,10 +79,22 @@ def test_config_refuses_bad_values_saying_what_is_expected(overrides, message):
 
 
 def test_every_field_has_a_docstring_and_unknown_overrides_are_refused():
-    assert set(field_docs()) == set(LearnerConfig.__dataclass_fields__)
+    assert list(field_docs()) == [f.name for f in dataclasses.fields(LearnerConfig)]
     assert all(field_docs().values())
     with pytest.raises(ValueError, match="unknown hyperparameter.*learning_rate"):
         LearnerConfig().replace(learning_rate=1e-3)
+
+
+def test_a_field_without_a_docstring_is_still_a_hyperparameter():
+    @dataclasses.dataclass(frozen=True)
+    class Sketch(Hyperparameters):
+        width: int = 3
+        """documented"""
+        depth: int = 2
+
+    assert Sketch.field_docs() == {"width": "documented", "depth": ""}
+    assert Sketch().replace(depth=5).depth == 5 and Sketch.parse_value("depth", "7") == 7
+    assert Sketch.from_dict(Sketch(4, 1).to_dict()) == Sketch(4, 1)
 
 
 def test_command_line_values_parse_to_the_field_types():

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
-from primitives.learners.config import dataclass_field_docs, parse_field_value
+from primitives.learners.hyperparameters import Hyperparameters, check
 
 VECTORIZATIONS = ("auto", "sync", "async")
 """How the worlds are stepped: chosen by the machine, in this process, or one subprocess per world."""
@@ -19,13 +18,15 @@ ACTIVATIONS = ("elu", "relu", "tanh", "selu", "gelu", "swish")
 
 
 @dataclass(frozen=True)
-class PPOConfig:
+class PPOConfig(Hyperparameters):
     """The hyperparameters of one PPO run; a preset is one of these (``PrimitiveSpec.presets[...]["ppo"]``).
 
     Steps are environment steps summed over all worlds, as for TD3 and DDPG, so the three learners
     are compared at the same ``total_steps``. One PPO iteration collects ``num_envs x
     num_steps_per_env`` steps, then runs ``num_learning_epochs x num_mini_batches`` updates.
     """
+
+    label: ClassVar[str] = "PPO hyperparameter"
 
     seed: int = 0
     """seed of every random stream: networks, action sampling, minibatches, the worlds (world i gets seed + i)"""
@@ -168,47 +169,19 @@ class PPOConfig:
             },
         }
 
-    # -- (de)serialisation -----------------------------------------------------------------------
-    def replace(self, **overrides: Any) -> PPOConfig:
-        """A copy with some fields changed; an unknown name is refused with the known ones."""
-        unknown = sorted(set(overrides) - set(field_docs()))
-        if unknown:
-            raise ValueError(f"unknown PPO hyperparameter(s) {unknown}; known: {', '.join(field_docs())}")
-        return dataclasses.replace(self, **overrides)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready fields (tuples as lists)."""
-        data = dataclasses.asdict(self)
-        for name in ("hidden_dims", "critic_hidden_dims"):
-            data[name] = list(data[name])
-        return data
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> PPOConfig:
-        """Rebuild from ``to_dict`` output; unknown or missing names raise ValueError."""
-        known = set(field_docs())
-        unknown, missing = sorted(set(data) - known), sorted(known - set(data))
-        if unknown or missing:
-            raise ValueError(f"PPO hyperparameters do not match this version: unknown {unknown}, missing {missing}")
-        return cls(**{**data, "hidden_dims": tuple(data["hidden_dims"]),
-                      "critic_hidden_dims": tuple(data["critic_hidden_dims"])})
-
 
 def _check(name: str, value: Any, ok: bool, expected: str) -> None:
-    if not ok:
-        raise ValueError(f"PPO {name} must be {expected}, got {value!r}")
+    check(f"PPO {name}", value, ok, expected)
 
 
 def field_docs() -> dict[str, str]:
-    """``PPOConfig``'s field name -> its docstring line (the CLI's help texts)."""
-    return dataclass_field_docs(PPOConfig)
+    """``PPOConfig``'s field name -> its help text."""
+    return PPOConfig.field_docs()
 
 
 def parse_value(name: str, text: str) -> Any:
     """A command-line string as the type of ``PPOConfig`` field ``name``."""
-    if name not in field_docs():
-        raise ValueError(f"unknown PPO hyperparameter {name!r}; known: {', '.join(field_docs())}")
-    return parse_field_value(PPOConfig, name, text)
+    return PPOConfig.parse_value(name, text)
 
 
 PPO_PRESETS: dict[str, PPOConfig] = {
