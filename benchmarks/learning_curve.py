@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from primitives.learners import resolve_config, train
+from primitives.assignments import parse_key_values
+from primitives.learners.catalog import LEARNERS, learner
 from primitives.runs.metrics import read_metrics
 
 THESIS_BEST = 235.0
@@ -34,22 +35,14 @@ def run_one(job: tuple[str, str, int, dict, str]) -> str:
     status = run_dir / "status.json"
     if status.is_file() and json.loads(status.read_text()).get("state") == "finished":
         return str(run_dir)
-    if algo == "ppo":  # rsl-rl-lib's PPO writes the same run layout and metrics
-        from primitives.learners.ppo import PPOTrainer, resolve_ppo_config
-        from primitives.learners.ppo.config import field_docs
-
-        shared = {k: v for k, v in overrides.items() if k in field_docs()}  # e.g. no learning_starts
-        if run_dir.exists():
-            trainer = PPOTrainer.resume(run_dir)
-        else:
-            trainer = PPOTrainer.create(resolve_ppo_config("forward-to-goal", preset, seed=seed, **shared), run_dir)
-        trainer.run(progress=False)
-    elif run_dir.exists():
-        from primitives.learners import resume
-
-        resume(run_dir, progress=False)
+    algorithm = learner(algo)  # rsl-rl-lib's PPO writes the same run layout and metrics as TD3 and DDPG
+    trainer_type = algorithm.trainer_type()
+    if run_dir.exists():
+        trainer = trainer_type.resume(run_dir, **algorithm.options(False))
     else:
-        train(resolve_config("forward-to-goal", algo, preset, seed=seed, **overrides), run_dir, progress=False)
+        config = algorithm.resolve("forward-to-goal", preset, **{"seed": seed, **overrides})
+        trainer = trainer_type.create(config, run_dir, **algorithm.options(False))
+    trainer.run(progress=False)
     return str(run_dir)
 
 
@@ -62,17 +55,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=30_000)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--algos", nargs="+", default=["td3", "ddpg", "ppo"], choices=["td3", "ddpg", "ppo"])
+    parser.add_argument("--algos", nargs="+", default=list(LEARNERS), choices=list(LEARNERS))
     parser.add_argument("--presets", nargs="+", default=["tuned", "thesis"])
     parser.add_argument("--eval-every", type=int, default=2_500)
     parser.add_argument("--eval-episodes", type=int, default=5)
-    parser.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE", help="override hyperparameters")
+    parser.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
+                        help="override hyperparameters (each must exist for every algorithm in --algos)")
     parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (each uses one core)")
     parser.add_argument("--out", type=Path, default=Path("runs/learning-curve"))
     args = parser.parse_args()
-    from primitives.learners.config import parse_value
-
-    overrides = {k: parse_value(k, v) for k, v in (pair.split("=", 1) for pair in args.set)}
+    overrides = parse_key_values(args.set, "--set")
+    for algo in args.algos:  # refused before any run starts, as `primitives train` does
+        learner(algo).config_type()().replace(**overrides)
     overrides.update(total_steps=args.steps, eval_every=args.eval_every, eval_episodes=args.eval_episodes)
     jobs = [(a, p, s, overrides, str(args.out)) for a in args.algos for p in args.presets for s in args.seeds]
     args.out.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,6 @@
 """``primitives train``: train a primitive with TD3, DDPG or PPO, or resume an interrupted run.
 
-primitives train [PRIMITIVE] [--algo td3|ddpg] [--preset thesis|tuned] [--steps N] [--seed S]
+primitives train [PRIMITIVE] [--algo td3|ddpg|ppo] [--preset thesis|tuned] [--steps N] [--seed S]
 [--out DIR] [--world W] [--max-episode-steps N] [--env KEY=VALUE ...]
 [--<hyperparameter> VALUE ...] [--register [--store DIR]]
 primitives train --resume DIR [--register [--store DIR]]
@@ -16,14 +16,12 @@ from pathlib import Path
 from typing import Any
 
 from primitives.assignments import parse_key_values
-from primitives.learners.config import field_docs, parse_value
-from primitives.learners.ppo.config import field_docs as ppo_field_docs
-from primitives.learners.ppo.config import parse_value as ppo_parse_value
+from primitives.learners.catalog import LEARNERS, learner
 
 DEFAULT_PRIMITIVE = "forward-to-goal"
 DEFAULT_ALGO = "td3"
 DEFAULT_PRESET = "tuned"
-ALGOS = ("td3", "ddpg", "ppo")
+ALGOS = tuple(LEARNERS)
 _OWN_FLAGS = {"seed": "--seed", "total_steps": "--steps"}
 """Hyperparameters with a flag of their own name."""
 
@@ -63,26 +61,29 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         help="step the env in this process (default: in a child process, beside the update, on 2+ CPUs)",
     )
     group = parser.add_argument_group("hyperparameters", "override the preset's value of any field (see config.json)")
-    for name, doc in field_docs().items():
+    for name, doc in _field_docs("td3").items():
         if name not in _OWN_FLAGS:
             group.add_argument(_flag(name), dest=f"hp_{name}", default=None, metavar="VALUE", help=doc)
     ppo_group = parser.add_argument_group("PPO hyperparameters", "with --algo ppo (shared names above apply too)")
-    for name, doc in ppo_field_docs().items():
-        if name not in _OWN_FLAGS and name not in field_docs():
+    for name, doc in _field_docs("ppo").items():
+        if name not in _OWN_FLAGS and name not in _field_docs("td3"):
             ppo_group.add_argument(_flag(name), dest=f"hp_{name}", default=None, metavar="VALUE", help=doc)
     parser.set_defaults(func=handler)
 
 
+def _field_docs(algo: str) -> dict[str, str]:
+    return learner(algo).config_type().field_docs()
+
+
 def _given_hyperparameters(args: argparse.Namespace) -> set[str]:
-    return {
-        name for name in {*field_docs(), *ppo_field_docs()} - set(_OWN_FLAGS)
-        if getattr(args, f"hp_{name}", None) is not None
-    }
+    every = {name for algo in LEARNERS for name in _field_docs(algo)}
+    return {name for name in every - set(_OWN_FLAGS) if getattr(args, f"hp_{name}", None) is not None}
 
 
 def _overrides(args: argparse.Namespace, algo: str | None = None) -> dict[str, Any]:
     """The hyperparameter flags given, parsed for ``algo``'s config; a flag of the other family is refused."""
-    docs, parse = (ppo_field_docs(), ppo_parse_value) if algo == "ppo" else (field_docs(), parse_value)
+    config_type = learner(algo or DEFAULT_ALGO).config_type()
+    docs = config_type.field_docs()
     given = _given_hyperparameters(args)
     foreign = sorted(given - set(docs))
     if foreign and algo is not None:
@@ -90,7 +91,7 @@ def _overrides(args: argparse.Namespace, algo: str | None = None) -> dict[str, A
             f"{', '.join(_flag(n) for n in foreign)} do not apply to --algo {algo}; its hyperparameters are listed "
             "in `primitives train --help`"
         )
-    values = {name: parse(name, getattr(args, f"hp_{name}")) for name in given & set(docs)}
+    values = {name: config_type.parse_value(name, getattr(args, f"hp_{name}")) for name in given & set(docs)}
     if args.seed is not None:
         values["seed"] = args.seed
     if args.steps is not None:
@@ -123,21 +124,6 @@ def _run_algo(run_dir: Path) -> str:
         raise ValueError(f"{config} is corrupt or has no 'algo' field: {error}") from error
 
 
-def _trainer_class(run_dir: Path):
-    """PPO's trainer or the off-policy one, by the run's recorded algorithm."""
-    if _run_algo(run_dir) == "ppo":
-        from primitives.learners.ppo import PPOTrainer
-
-        return PPOTrainer
-    from primitives.learners.loop import OffPolicyTrainer
-
-    return OffPolicyTrainer
-
-
-def _trainer_options(run_dir: Path, async_env: bool) -> dict[str, Any]:
-    return {} if _run_algo(run_dir) == "ppo" else {"async_env": async_env}
-
-
 def _finish_report_only(run_dir: Path) -> bool:
     """A finished run killed before its plots and recording were written gets them; True if it was one."""
     from primitives.runs.layout import RunLayout
@@ -164,9 +150,6 @@ def default_run_dir(primitive: str, algo: str, preset: str, seed: int) -> Path:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``primitives train``."""
-    from primitives.learners.loop import OffPolicyTrainer
-    from primitives.learners.resolve import resolve_config
-
     async_env = not args.sync_env and (os.cpu_count() or 1) >= 2
     if args.register:
         from primitives.atomic import check_writable
@@ -177,27 +160,19 @@ def handler(args: argparse.Namespace) -> int:
         _check_resume_alone(args)
         if _finish_report_only(args.resume):
             return 0
-        trainer = _trainer_class(args.resume).resume(args.resume, **_trainer_options(args.resume, async_env))
+        algorithm = learner(_run_algo(args.resume))
+        trainer = algorithm.trainer_type().resume(args.resume, **algorithm.options(async_env))
         print(f"resuming {trainer.layout.root} at step {trainer.step} of {trainer.hp.total_steps}", file=sys.stderr)
     else:
         primitive = args.primitive or DEFAULT_PRIMITIVE
         algo, preset = args.algo or DEFAULT_ALGO, args.preset or DEFAULT_PRESET
-        if algo == "ppo":
-            from primitives.learners.ppo import PPOTrainer, resolve_ppo_config
-
-            config = resolve_ppo_config(
-                primitive, preset, world=args.world, max_episode_steps=args.max_episode_steps,
-                env_kwargs=parse_key_values(args.env, "--env"), **_overrides(args, algo),
-            )
-            out = args.out or default_run_dir(primitive, algo, preset, config.hyperparameters.seed)
-            trainer = PPOTrainer.create(config, out)
-        else:
-            config = resolve_config(
-                primitive, algo, preset, world=args.world, max_episode_steps=args.max_episode_steps,
-                env_kwargs=parse_key_values(args.env, "--env"), **_overrides(args, algo),
-            )
-            out = args.out or default_run_dir(primitive, algo, preset, config.hyperparameters.seed)
-            trainer = OffPolicyTrainer.create(config, out, async_env=async_env)
+        algorithm = learner(algo)
+        config = algorithm.resolve(
+            primitive, preset, world=args.world, max_episode_steps=args.max_episode_steps,
+            env_kwargs=parse_key_values(args.env, "--env"), **_overrides(args, algo),
+        )
+        out = args.out or default_run_dir(primitive, algo, preset, config.hyperparameters.seed)
+        trainer = algorithm.trainer_type().create(config, out, **algorithm.options(async_env))
         hp = config.hyperparameters
         print(f"training {primitive} with {algo} ({preset}) for {hp.total_steps} steps into {out}", file=sys.stderr)
     try:
