@@ -1,15 +1,16 @@
-import importlib.util
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
+
+BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
 
 
 @pytest.fixture(scope="session")
 def report():
-    """``benchmarks/report.py`` as a module (``benchmarks/`` is scripts, not a package)."""
-    spec = importlib.util.spec_from_file_location("report", Path(__file__).parents[2] / "benchmarks" / "report.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
+    """The study behind ``benchmarks/report.py`` (``benchmarks/study``): its modules' names in one namespace."""
+    sys.path.insert(0, str(BENCHMARKS))  # benchmarks/ is scripts, not a package; its scripts import study
+    from study import gather, stats, transfer
+
+    return SimpleNamespace(**{**vars(gather), **vars(transfer), **vars(stats)})

@@ -83,3 +83,11 @@ def test_an_archived_transfer_result_stands_only_for_the_same_simulator_and_sett
     assert not report.still_valid(dict(key, physics="other"), key)
     assert not report.still_valid(dict(key, best_step=90000), key)
     assert not report.still_valid(None, key)
+
+
+def test_run_names_of_the_benchmark_and_of_the_cli_default_are_both_read(report):
+    short = report.RUN_NAME.match("td3-tuned_smooth02-s3")
+    assert (short["primitive"], short["algo"], short["preset"], short["seed"]) == (None, "td3", "tuned_smooth02", "3")
+    full = report.RUN_NAME.match("forward-to-goal-ppo-thesis-s12")
+    assert (full["primitive"], full["algo"], full["preset"], full["seed"]) == ("forward-to-goal", "ppo", "thesis", "12")
+    assert report.RUN_NAME.match("forward-to-goal-sac-tuned-s0") is None
