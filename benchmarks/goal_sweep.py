@@ -21,11 +21,11 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from composer.report import markdown_table
 from composer.skill import load_skill, parse_ref
 from composer.transfer import TransferConfig, evaluate
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.export import ArtifactStore
+from primitives.tables import markdown_table
 
 REFERENCE = "forward-to-goal@scripted"
 

@@ -27,7 +27,6 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from composer.report import markdown_table
 from composer.skill import Skill, scripted_skill
 from composer.transfer import TransferConfig, evaluate
 from primitives import get_spec
@@ -36,6 +35,7 @@ from primitives.export.manifest import goal_feature_kind
 from primitives.learners.actor_file import load_actor
 from primitives.runs.layout import RunLayout
 from primitives.runs.metrics import read_metrics
+from primitives.tables import markdown_table
 
 WORLDS = ("training", "dynamic-goal", "boundary-free", "continuous-path")
 THESIS_TABLE_5 = {"dynamic-goal": 241.38, "boundary-free": 238.72, "continuous-path": 238.60}

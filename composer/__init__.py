@@ -6,7 +6,7 @@ from composer.guard import GuardConfig, GuardDecision, SafetyGuard
 from composer.recording import EPISODE_TIMELINE, STEP_TIMELINE, RunRecorder, default_blueprint
 from composer.results import EpisodeResult, StepOutcome
 from composer.runner import TaskRunner, make_task_env
-from composer.skill import SCRIPTED_VERSION, Policy, Skill, load_skill, parse_ref, scripted_skill, skills_for
+from composer.skill import SCRIPTED_VERSION, Policy, Skill, load_skill, parse_skill_ref, scripted_skill, skills_for
 from composer.switch import ActionSwitch, SwitchConfig
 from composer.task import Goal, Task, TaskStep, Until, shipped_tasks
 from composer.task_parser import TaskError, load_task, parse_task
@@ -45,7 +45,7 @@ __all__ = [
     "load_skill",
     "load_task",
     "make_task_env",
-    "parse_ref",
+    "parse_skill_ref",
     "parse_task",
     "scripted_skill",
     "shipped_tasks",

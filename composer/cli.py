@@ -16,7 +16,7 @@ from composer.chaining import check_chaining
 from composer.recording import RunRecorder
 from composer.results import episode_line, episode_table, summary_line
 from composer.runner import TaskRunner
-from composer.skill import SCRIPTED_VERSION, Skill, load_skill, parse_ref, scripted_skill, skills_for
+from composer.skill import SCRIPTED_VERSION, Skill, load_skill, parse_skill_ref, scripted_skill, skills_for
 from composer.task import shipped_tasks
 from composer.task_parser import load_task
 from composer.transfer import TRANSFER_WORLDS, TransferConfig, evaluate
@@ -155,7 +155,7 @@ def _run_transfer(skills: list[Skill], config: TransferConfig, out: Path, rrd: P
 
 def run_evaluate(args: argparse.Namespace) -> int:
     """``primitives evaluate``: the transfer tests for one or more versions of a primitive."""
-    skills = [load_skill(*parse_ref(ref)) for ref in args.primitives]
+    skills = [load_skill(*parse_skill_ref(ref)) for ref in args.primitives]
     worlds = tuple(w.strip() for w in args.worlds.split(",") if w.strip())
     variations = load_variations(args.variations_file) if args.variations_file else {}
     variations.update(parse_assignments(args.variations))

@@ -14,15 +14,10 @@ import math
 import numpy as np
 
 from envs import OBS_LAYOUT, TaskFrame, reframe_observation
+from envs.frame import yaw_of
 
 QUANTITIES = ("speed", "goal_distance", "goal_bearing", "collided", "steps")
 """The scalars conditions may name (see ``primitives.Condition``)."""
-
-
-def yaw_of(orientation: np.ndarray) -> float:
-    """World angle (radians) of the car's nose for an (x, y, z, w) quaternion."""
-    x, y, z, w = (float(v) for v in orientation)
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def wrap_angle(angle: float) -> float:

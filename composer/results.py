@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
-from composer.report import format_table
+from primitives.tables import format_table
 
 OUTCOMES = ("reached", "timeout", "collided", "not-started", "terminated")
 """How a step can end: its goal reached, its timeout, a collision, its start conditions never held,

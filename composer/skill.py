@@ -69,7 +69,7 @@ class Skill:
         return np.clip(action, -1.0, 1.0)
 
 
-def parse_ref(ref: str) -> tuple[str, str | None]:
+def parse_skill_ref(ref: str) -> tuple[str, str | None]:
     """Split ``"name[@version]"`` into name and version (None when absent)."""
     name, sep, version = ref.strip().partition("@")
     if not name or (sep and not version):
@@ -167,7 +167,7 @@ __all__ = [
     "Policy",
     "Skill",
     "load_skill",
-    "parse_ref",
+    "parse_skill_ref",
     "scripted_skill",
     "skill_from_policy",
     "skills_for",

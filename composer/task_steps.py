@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from composer.frames import QUANTITIES
-from composer.skill import parse_ref
+from composer.skill import parse_skill_ref
 from composer.task import ON_FAILURE, Goal, TaskStep, Until
 from composer.toml_check import TomlChecker, is_number, is_pair
 from primitives import Condition, get_spec, primitive_names
@@ -63,7 +63,7 @@ class StepParser(TomlChecker):
                        f"{'missing field' if ref is None else 'bad field'} 'primitive'; expected {expected}")
             return "", None
         try:
-            name, version = parse_ref(ref)
+            name, version = parse_skill_ref(ref)
             get_spec(name)
         except ValueError:
             self.error(path + ("primitive",), f"{what}: unknown primitive {ref!r}; expected one of: "

@@ -31,17 +31,18 @@ import numpy as np
 
 from composer.events import NullObserver, RunObserver
 from composer.guard import GuardConfig
-from composer.report import format_table, markdown_table
 from composer.results import EpisodeResult
 from composer.runner import TaskRunner, make_task_env
 from composer.skill import Skill
 from composer.task import Goal, Task, TaskStep, Until
 from composer.variations import apply_variations, check_variations
 from envs import get_world
+from primitives import get_spec
 from primitives.atomic import atomic_write_json, atomic_write_text
+from primitives.tables import format_table, markdown_table
 
-TRANSFER_WORLDS = ("dynamic-goal", "boundary-free", "continuous-path")
-"""The thesis's three unseen worlds (section 5.2)."""
+TRANSFER_WORLDS = get_spec("forward-to-goal").transfer_worlds
+"""The thesis's three unseen worlds (section 5.2), as forward-to-goal's spec names them."""
 HEADERS = (
     "Environment", "RL Agent", "Primitive", "Episode Steps", "Episodes", "Average Reward", "Reward Std",
     "Arrive Rate", "Pass-through Rate", "Collision Rate", "Goals Reached", "Final Distance (m)", "Steps to Arrive",

@@ -10,6 +10,12 @@ import numpy as np
 from envs.layout import OBS_LAYOUT
 
 
+def yaw_of(orientation) -> float:
+    """World angle (radians) of the car's nose for an (x, y, z, w) quaternion."""
+    x, y, z, w = (float(v) for v in orientation)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
 def _quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product of quaternions in PyBullet's (x, y, z, w) order; broadcasts over leading axes."""
     ax, ay, az, aw = np.moveaxis(a, -1, 0)

@@ -9,6 +9,15 @@ import numpy as np
 
 from envs.layout import NUM_RAYS
 
+FIELD_OF_VIEW_DEG = 270.0
+"""The lidar's field of view, centred on the car's nose (thesis section 4.3)."""
+MIN_RANGE = 0.25
+"""m: nearer hits are not seen (the rays start this far out)."""
+MAX_RANGE = 8.0
+"""m: the rays' length; a ray that hits nothing reports this."""
+SENSOR = {"beams": NUM_RAYS, "field_of_view_deg": FIELD_OF_VIEW_DEG, "min_range_m": MIN_RANGE, "max_range_m": MAX_RANGE}
+"""The lidar as a primitive's manifest describes it."""
+
 _hit_fraction = itemgetter(2)
 
 
@@ -28,9 +37,9 @@ class Lidar:
         link: int,
         *,
         num_rays: int = NUM_RAYS,
-        fov: float = math.radians(270.0),
-        min_range: float = 0.25,
-        max_range: float = 8.0,
+        fov: float = math.radians(FIELD_OF_VIEW_DEG),
+        min_range: float = MIN_RANGE,
+        max_range: float = MAX_RANGE,
         noise_std: float = 0.0,
         dropout: float = 0.0,
     ) -> None:

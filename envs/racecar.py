@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from envs.bullet import pybullet
+from envs.frame import yaw_of
 
 URDF = "racecar/racecar_differential.urdf"
 
@@ -87,5 +88,4 @@ class Racecar:
 
     def heading_of(self, orientation) -> float:
         """World yaw (radians) of the car's nose for a base orientation quaternion."""
-        x, y, z, w = orientation
-        return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        return yaw_of(orientation)

@@ -130,7 +130,8 @@ class PrimitiveSpec:
             raise ValueError(f"max_episode_steps must be >= 1, got {steps}")
         return world, {**setup.env_kwargs, **dict(env_kwargs or {})}, steps
 
-    def make(self, world: str | None = None, **kwargs) -> gym.Env:
-        """The primitive's env in ``world`` (default: its training world) with its time limit."""
+    def make(self, world: str | None = None, max_episode_steps: int | None = None, **kwargs) -> gym.Env:
+        """The primitive's env in ``world`` (default: its training world) with a time limit (default: its own)."""
         env = self.make_env(world or self.train_world, **kwargs)
-        return gym.wrappers.TimeLimit(env, max_episode_steps=self.max_episode_steps)
+        steps = self.max_episode_steps if max_episode_steps is None else int(max_episode_steps)
+        return gym.wrappers.TimeLimit(env, max_episode_steps=steps)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from composer.report import markdown_table
+from primitives.tables import markdown_table
 
 from .gather import ALGOS, THESIS_TABLE4, THESIS_TABLE5, VARIANTS, WORLDS, TrainingSummary
 from .stats import bootstrap_band, groups, spread, world_rows

@@ -33,15 +33,11 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     show.set_defaults(func=show_handler)
 
 
-def _table(rows: list[list[str]]) -> str:
-    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
-    return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip() for row in rows)
-
-
 def list_handler(args: argparse.Namespace) -> int:
     """Run ``primitives list``."""
     from primitives.export import ArtifactStore
     from primitives.registry import get_spec, primitive_names
+    from primitives.tables import format_table
 
     store = ArtifactStore(args.store)
     index = store.index()
@@ -65,7 +61,7 @@ def list_handler(args: argparse.Namespace) -> int:
                 ]
             )
     print(f"store: {store.root}")
-    print(_table(rows))
+    print(format_table(rows[0], rows[1:]))
     for name in primitive_names():
         print(f"  {name}: {get_spec(name).description}")
     return 0

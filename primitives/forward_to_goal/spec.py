@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
+from envs.lidar import SENSOR as LIDAR_SENSOR
 from primitives.forward_to_goal.controller import GoalSeekingController
 from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env
 from primitives.forward_to_goal.objective import ForwardToGoalObjective
@@ -44,7 +45,7 @@ SPEC = register_primitive(
         training=TRAINING,
         baseline=GoalSeekingController,
         measure=ForwardToGoalObjective,
-        sensor={"beams": 100, "field_of_view_deg": 270.0, "min_range_m": 0.25, "max_range_m": 8.0},
+        sensor=LIDAR_SENSOR,
     )
 )
 

@@ -25,9 +25,7 @@ StepResult = tuple[np.ndarray, float, bool, bool, dict[str, Any]]
 
 def make_run_env(config: RunConfig) -> gym.Env:
     """The primitive's env in the run's world, with the run's time limit."""
-    spec = get_spec(config.primitive)
-    env = spec.make_env(config.world, **config.env_kwargs)
-    return gym.wrappers.TimeLimit(env, max_episode_steps=config.max_episode_steps)
+    return get_spec(config.primitive).make(config.world, config.max_episode_steps, **config.env_kwargs)
 
 
 def _info(info: dict[str, Any]) -> dict[str, Any]:

@@ -19,7 +19,8 @@ class Evaluation:
 
     Attributes:
         step: environment steps of training when it ran.
-        mean_reward, std_reward: over the episodes' total rewards.
+        mean_reward, std_reward: over the episodes' total rewards (sample std, 0 for one episode, as
+            ``composer.transfer``'s reward std).
         episode_rewards: each episode's total reward.
         episode_lengths: each episode's steps.
         success_rate: share of episodes that arrived: came to rest within the goal radius and stayed
@@ -76,7 +77,7 @@ def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int) -> Evaluat
     return Evaluation(
         step=int(step),
         mean_reward=float(np.mean(rewards)),
-        std_reward=float(np.std(rewards)),
+        std_reward=float(np.std(rewards, ddof=1)) if len(rewards) > 1 else 0.0,
         episode_rewards=rewards,
         episode_lengths=lengths,
         success_rate=float(np.mean(successes)),

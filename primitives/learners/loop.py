@@ -69,7 +69,7 @@ AVERAGE_WINDOW = 100
 
 
 @dataclass
-class _Episode:
+class _EpisodeTally:
     reward: float = 0.0
     length: int = 0
     goal_reached: bool = False
@@ -110,7 +110,7 @@ class OffPolicyTrainer:
         self.seeded = False
         self.checkpoint_due = False
         self._obs: np.ndarray | None = None
-        self._episode = _Episode()
+        self._episode = _EpisodeTally()
         self._episode_obs: list[np.ndarray] = []
         self.noise = CorrelatedGaussianNoise(hp.exploration_noise, hp.noise_theta, self.action_dim, self.rng)
         self.baseline = None
@@ -213,7 +213,7 @@ class OffPolicyTrainer:
         hp = self.hp
         if self._obs is None:
             self._obs = self.env.reset(seed=None if self.seeded else hp.seed)
-            self.seeded, self._episode, self._episode_obs = True, _Episode(), []
+            self.seeded, self._episode, self._episode_obs = True, _EpisodeTally(), []
             self.noise.reset()
         obs = self._obs
         self._episode_obs.append(obs)

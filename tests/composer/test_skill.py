@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from _composer_support import SPEC, Constant
 
-from composer import Skill, parse_ref, scripted_skill, skills_for
+from composer import Skill, parse_skill_ref, scripted_skill, skills_for
 from composer.skill import skill_from_policy
 from composer.task_parser import parse_task
 
@@ -38,9 +38,9 @@ def test_a_skill_refuses_bad_observations_and_actions():
 
 
 def test_refs_and_the_scripted_skill():
-    assert parse_ref("forward-to-goal@7") == ("forward-to-goal", "7") and parse_ref("x") == ("x", None)
+    assert parse_skill_ref("forward-to-goal@7") == ("forward-to-goal", "7") and parse_skill_ref("x") == ("x", None)
     with pytest.raises(ValueError, match="expected NAME or NAME@VERSION"):
-        parse_ref("forward-to-goal@")
+        parse_skill_ref("forward-to-goal@")
     scripted = scripted_skill()
     assert scripted.ref == "forward-to-goal@scripted" and scripted.initiation == SPEC.initiation
     with pytest.raises(ValueError, match="unknown primitive 'turn'"):

@@ -4,8 +4,8 @@ import pytest
 from _composer_support import Constant, Seek, make_skill
 
 from composer import RunRecorder, TransferConfig, evaluate
-from composer.report import parse_markdown_table
 from composer.transfer import HEADERS, TransferRow
+from primitives.tables import parse_markdown_table
 
 
 @pytest.fixture(scope="module")

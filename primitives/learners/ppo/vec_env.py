@@ -69,9 +69,8 @@ class WorldFactory:
     env_kwargs: Mapping[str, Any] = field(default_factory=dict)
 
     def __call__(self) -> gym.Env:
-        """Build the env (the spec's ``make_env`` in a ``TimeLimit``)."""
-        env = get_spec(self.primitive).make_env(self.world, **dict(self.env_kwargs))
-        return gym.wrappers.TimeLimit(env, max_episode_steps=self.max_episode_steps)
+        """Build the env (the spec's ``make``: its ``make_env`` in a ``TimeLimit``)."""
+        return get_spec(self.primitive).make(self.world, self.max_episode_steps, **dict(self.env_kwargs))
 
 
 class WorldVecEnv(VecEnv):
