@@ -1,19 +1,21 @@
 """The forward-to-goal primitive: drive along +y to a goal ahead (the thesis's primitive)."""
 
 from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env, register_gym_ids
-from primitives.forward_to_goal.features import GoalFrameEncoder
+from primitives.forward_to_goal.features import GoalBearingEncoder, GoalFrameEncoder
 from primitives.forward_to_goal.objective import ForwardToGoalObjective
 from primitives.forward_to_goal.spec import SPEC
 from primitives.learners.encoders import register_encoder
 
 register_gym_ids()
 register_encoder("goal-frame", GoalFrameEncoder)
+register_encoder("goal-bearing", GoalBearingEncoder)
 
 __all__ = [
     "GYM_IDS",
     "MAX_EPISODE_STEPS",
     "SPEC",
     "ForwardToGoalObjective",
+    "GoalBearingEncoder",
     "GoalFrameEncoder",
     "make_env",
     "register_gym_ids",

@@ -14,6 +14,10 @@ goal-reaching controller needs, in the car's own frame, computed from those 414 
 | 5      | yaw rate                                                                 | rad/s |
 | 6-105  | lidar hit fractions (the observation's 100)                              | -     |
 
+``goal-bearing`` (``GoalBearingEncoder``) adds two outputs after output 5, the goal's bearing as
+its sine and cosine (outputs 1 and 0 over output 2): the heading error as a number of the same
+scale at 1 m and at 10 m, where the body-frame offset of a 1-degree error is 2 cm or 17 cm.
+
 The goal sits at task-frame ``(0, y + sqrt(d^2 - x^2))``: ahead along +y, as the primitive's
 initiation condition promises, or behind when the observation's distance is signed and negative
 (``ArriveObjective``'s goal feature; with the thesis's unsigned distance the goal is always ahead).
@@ -28,6 +32,7 @@ from torch import nn
 from envs import NUM_RAYS, OBS_LAYOUT, OBS_SIZE
 
 OUT_DIM = 6 + NUM_RAYS
+BEARING_OUT_DIM = OUT_DIM + 2
 
 
 class GoalFrameEncoder(nn.Module):
@@ -42,6 +47,11 @@ class GoalFrameEncoder(nn.Module):
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         """Features ``(batch, 106)`` for observations ``(batch, 414)``."""
+        scalars, _, _, _ = self._scalars(obs)
+        return torch.cat([scalars, obs[:, self._lidar]], dim=1)
+
+    def _scalars(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Outputs 0-5 ``(batch, 6)``, and the goal's body-frame x, y and its distance ``(batch,)`` each."""
         x = obs[:, 0]
         qx, qy, qz, qw = obs[:, 3], obs[:, 4], obs[:, 5], obs[:, 6]
         signed = obs[:, 7]
@@ -59,4 +69,19 @@ class GoalFrameEncoder(nn.Module):
         forward = cos_yaw * vx + sin_yaw * vy
         lateral = -sin_yaw * vx + cos_yaw * vy
         scalars = torch.stack([ahead, left, distance, forward, lateral, obs[:, 13]], dim=1)
-        return torch.cat([scalars, obs[:, self._lidar]], dim=1)
+        return scalars, ahead, left, distance
+
+
+class GoalBearingEncoder(GoalFrameEncoder):
+    """``(batch, 414) -> (batch, 108)``: ``GoalFrameEncoder``'s features with the goal's bearing (sin, cos)."""
+
+    def __init__(self, obs_dim: int = OBS_SIZE) -> None:
+        super().__init__(obs_dim)
+        self.out_dim = BEARING_OUT_DIM
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """Features ``(batch, 108)`` for observations ``(batch, 414)``."""
+        scalars, ahead, left, distance = self._scalars(obs)
+        scale = distance.clamp_min(1e-3)
+        bearing = torch.stack([left / scale, ahead / scale], dim=1)
+        return torch.cat([scalars, bearing, obs[:, self._lidar]], dim=1)
