@@ -11,7 +11,7 @@ import primitives  # noqa: F401
 from composer.frames import step_frame, step_observation
 from envs import OBS_LAYOUT, OBS_SIZE, Situation
 from primitives.forward_to_goal import make_env
-from primitives.forward_to_goal.features import GoalFrameEncoder
+from primitives.forward_to_goal.features import GoalBearingEncoder, GoalFrameEncoder
 from primitives.forward_to_goal.objective import ArriveObjective
 from primitives.learners.buffer import ReplayBuffer
 from primitives.learners.networks import Critic
@@ -83,6 +83,30 @@ def test_the_goal_frame_encoder_puts_the_goal_in_the_cars_frame(signed):
     np.testing.assert_array_equal(out[6:], obs[OBS_LAYOUT["lidar_hit_fraction"]])
     with pytest.raises(ValueError, match="414"):
         GoalFrameEncoder(410)
+
+
+def test_the_goal_bearing_encoder_adds_the_bearings_sine_and_cosine():
+    rng = np.random.default_rng(1)
+    obs = rng.normal(size=(3, OBS_SIZE)).astype(np.float32)
+    for row, (x, yaw, d) in zip(obs, [(0.0, 90.0, 4.0), (0.5, 80.0, 2.0), (-1.0, 120.0, 9.0)], strict=True):
+        row[0], row[7] = x, d
+        row[3:7] = [0.0, 0.0, math.sin(math.radians(yaw) / 2), math.cos(math.radians(yaw) / 2)]
+    plain, with_bearing = GoalFrameEncoder()(torch.from_numpy(obs)), GoalBearingEncoder()(torch.from_numpy(obs))
+    assert with_bearing.shape == (3, 108)
+    torch.testing.assert_close(with_bearing[:, :6], plain[:, :6])
+    torch.testing.assert_close(with_bearing[:, 8:], plain[:, 6:])
+    bearing = torch.atan2(plain[:, 1], plain[:, 0])
+    torch.testing.assert_close(with_bearing[:, 6], torch.sin(bearing), atol=1e-5, rtol=0)
+    torch.testing.assert_close(with_bearing[:, 7], torch.cos(bearing), atol=1e-5, rtol=0)
+    assert abs(with_bearing[0, 6].item()) < 1e-5  # straight at the goal: no bearing
+
+
+def test_the_arrive_envs_yaw_rate_scale_sets_how_much_turning_costs():
+    gentle, strict = make_env("training", reward="arrive"), make_env("training", reward="arrive", yaw_rate_scale=0.1)
+    turning = _situation(yaw_rate=0.05)
+    assert gentle.objective.reward(turning)[1]["angular_velocity"] == pytest.approx(0.95)
+    assert strict.objective.reward(turning)[1]["angular_velocity"] == pytest.approx(0.5)
+    gentle.close(), strict.close()
 
 
 def test_prior_sampling_draws_its_share_from_the_warm_up_rows():
