@@ -9,6 +9,8 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from primitives.atomic import atomic_write_json
+from primitives.learners.actor_file import save_actor
 from primitives.learners.networks import Actor
 from primitives.outcome import ArrivalTracker
 
@@ -86,3 +88,22 @@ def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int) -> Evaluat
         pass_through_rate=float(np.mean(passes)),
         mean_final_distance=float(np.mean(finals)),
     )
+
+
+def record_evaluation(result: Evaluation, actor: Actor, layout, metrics, best: dict | None) -> dict | None:
+    """Log ``result`` to ``evaluations.csv`` and keep ``actor`` in ``best/`` if it beats ``best``; the new best.
+
+    Both trainers keep their best actor by this rule: the highest mean evaluation reward so far.
+    """
+    is_best = best is None or result.mean_reward > best["mean_reward"]
+    rewards = result.episode_rewards
+    metrics.log(
+        "evaluations", result.step, result.mean_reward, result.std_reward, min(rewards), max(rewards),
+        result.success_rate, result.collision_rate, float(np.mean(result.episode_lengths)), is_best,
+    )
+    if not is_best:
+        return best
+    save_actor(actor, layout.best_actor)
+    atomic_write_json(layout.best_evaluation, result.to_dict())
+    return result.to_dict()
+

@@ -44,7 +44,6 @@ import torch
 from tqdm import tqdm
 
 from primitives.atomic import atomic_write_json
-from primitives.learners.actor_file import save_actor
 from primitives.learners.buffer import ReplayBuffer
 from primitives.learners.checkpoint import (
     capture_rng,
@@ -55,7 +54,7 @@ from primitives.learners.checkpoint import (
 )
 from primitives.learners.config import RunConfig
 from primitives.learners.env_worker import LocalEnv, SubprocessEnv, make_run_env
-from primitives.learners.evaluation import Evaluation, evaluate
+from primitives.learners.evaluation import Evaluation, evaluate, record_evaluation
 from primitives.learners.noise import CorrelatedGaussianNoise
 from primitives.learners.resolve import build_algorithm
 from primitives.registry import get_spec
@@ -254,17 +253,8 @@ class OffPolicyTrainer:
 
     def _evaluate(self) -> Evaluation:
         result = evaluate(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step)
-        is_best = self.best is None or result.mean_reward > self.best["mean_reward"]
-        rewards = result.episode_rewards
-        self.metrics.log(
-            "evaluations", self.step, result.mean_reward, result.std_reward, min(rewards), max(rewards),
-            result.success_rate, result.collision_rate, float(np.mean(result.episode_lengths)), is_best,
-        )
+        self.best = record_evaluation(result, self.algorithm.actor, self.layout, self.metrics, self.best)
         self.last_evaluation = result.to_dict()
-        if is_best:
-            self.best = result.to_dict()
-            save_actor(self.algorithm.actor, self.layout.best_actor)
-            atomic_write_json(self.layout.best_evaluation, self.best)
         self.checkpoint_due = True
         return result
 

@@ -40,8 +40,7 @@ from tqdm import tqdm
 
 import primitives
 from primitives.atomic import atomic_write_json
-from primitives.learners.actor_file import save_actor
-from primitives.learners.evaluation import evaluate
+from primitives.learners.evaluation import evaluate, record_evaluation
 from primitives.learners.ppo.iterations import IterationLog
 from primitives.learners.ppo.model import ActorMeanModel, to_actor
 from primitives.learners.ppo.run_config import PPORunConfig
@@ -238,16 +237,7 @@ class PPOTrainer:
     def _evaluate(self) -> None:
         actor = to_actor(self.runner.alg.get_policy())
         result = evaluate(actor, self.eval_env, self.eval_seeds, self.step)
-        is_best = self.best is None or result.mean_reward > self.best["mean_reward"]
-        rewards = result.episode_rewards
-        self.metrics.log(
-            "evaluations", self.step, result.mean_reward, result.std_reward, min(rewards), max(rewards),
-            result.success_rate, result.collision_rate, float(np.mean(result.episode_lengths)), is_best,
-        )
-        if is_best:
-            self.best = result.to_dict()
-            save_actor(actor, self.layout.best_actor)
-            atomic_write_json(self.layout.best_evaluation, self.best)
+        self.best = record_evaluation(result, actor, self.layout, self.metrics, self.best)
         self.metrics.flush()
         self.last_eval_step = self.step
 
