@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from composer.skill import load_skill, parse_ref
+from composer.skill import load_skill, parse_skill_ref
 from composer.transfer import TransferConfig, evaluate
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.export import ArtifactStore
@@ -32,7 +32,7 @@ REFERENCE = "forward-to-goal@scripted"
 
 def sweep_one(job: tuple[str, str, float, int]) -> dict:
     ref, world, goal, episodes = job
-    skill = load_skill(*parse_ref(ref))
+    skill = load_skill(*parse_skill_ref(ref))
     config = TransferConfig((world,), episodes, 0, 400, False, 0, {"goal_distance": goal})
     row = evaluate([skill], config).rows[0]
     return {"skill": ref, "agent": row.agent, "world": world, "goal": goal, "episodes": episodes,
