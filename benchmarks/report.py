@@ -75,7 +75,7 @@ def main() -> None:
     transfers, baseline, untested = transfer_results(presets, runs, archive, args.runs, args.episodes, args.jobs)
     tested = [s for s in presets if s.name in transfers]
 
-    shipped = shipped_primitives({s.name for s in summaries})
+    shipped = shipped_primitives({s.name for s in summaries}, args.runs.name)
     shipped_runs = [Path(e["source_run"]).name for _, e in shipped]
     shifts = {name: archive.shifts[name] for name in shipped_runs if name in archive.shifts}
     shifts |= {name: input_shift(runs.directories[name] / "best" / "actor.pt")

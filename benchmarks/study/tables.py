@@ -29,13 +29,18 @@ def shift_table(shifts: dict[str, dict[str, float] | None], shipped: list[str]) 
                     if raw else "")
 
 
-def shipped_primitives(names: set[str]) -> list[tuple[str, dict]]:
-    """``(ref, index entry)`` of every version in the project's ``exports/`` made from a run of these names."""
+def shipped_primitives(names: set[str], runs_folder: str) -> list[tuple[str, dict]]:
+    """``(ref, index entry)`` of every version in the project's ``exports/`` made from a run of these names.
+
+    A run counts only from a folder named ``runs_folder`` (the report's ``--runs``): ``runs/skill/td3-tuned-s0``
+    is not the study's ``runs/learning-curve/td3-tuned-s0``.
+    """
     from primitives.export import ArtifactStore
 
     store = ArtifactStore(Path(__file__).resolve().parents[2] / "exports")
     return [(f"{name}@{version}", entry) for name, versions in store.index().items()
-            for version, entry in sorted(versions.items()) if Path(entry["source_run"]).name in names]
+            for version, entry in sorted(versions.items())
+            if Path(entry["source_run"]).name in names and Path(entry["source_run"]).parent.name == runs_folder]
 
 
 def shipped_table(shipped: list[tuple[str, dict]]) -> str:
