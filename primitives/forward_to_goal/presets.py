@@ -49,7 +49,7 @@ TUNED_TD3 = THESIS_TD3.replace(
     exploration_noise=0.3,
     noise_theta=0.15,
     normalize_obs=True,
-    encoder="goal-frame",
+    encoder="goal-bearing",
     critic_layer_norm=True,
     hidden_dims=(64, 64),
 )
@@ -58,8 +58,8 @@ TUNED_TD3 = THESIS_TD3.replace(
 - a 10k-step warm-up driven by the scripted controller plus the exploration noise, whose
   transitions stay in the replay buffer as prior data: half of every batch is drawn from them
   (RLPD's symmetric sampling, ``prior_fraction``);
-- the ``goal-frame`` observation encoder (``primitives.forward_to_goal.features``): goal, velocity
-  and lidar ranges in the car's frame, computed inside the actor from the 414 values;
+- the ``goal-bearing`` observation encoder (``primitives.forward_to_goal.features``): goal, its
+  bearing, velocity and lidar ranges in the car's frame, computed inside the actor from the 414 values;
 - LayerNorm in the critics, TD3's own target smoothing (0.2, clipped at 0.5), learning rates 300x
   the thesis's, observation normalisation;
 - exploration noise of std 0.3 at every step, correlated over about 7 steps (0.3 s);
@@ -72,10 +72,11 @@ Evidence, run by run: ``benchmarks/results/forward_to_goal_skill.md``.
 TUNED_DDPG = TUNED_TD3.replace(policy_delay=1, n_critics=1, policy_noise=0.0)
 """Our DDPG: the tuned TD3 values with DDPG's three settings."""
 
-TUNED_SETUP = TrainingSetup("varied", {"reward": "arrive", "effort_weight": 0.5})
+TUNED_SETUP = TrainingSetup("varied", {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1})
 """The tuned presets train on the ``varied`` world distribution (goals 1-10 m, walls near, far or
-absent, lidar noise and dropout, wheel grip) with ``ArriveObjective`` and its control cost; the
-thesis presets keep the training world and equations 1-5."""
+absent, lidar noise and dropout, wheel grip) with ``ArriveObjective``, its control cost and a yaw-rate
+term that is -1 from 0.2 rad/s (``yaw_rate_scale`` 0.1: the thesis's equation 4 charges any turning
+over 0.09 rad/s); the thesis presets keep the training world and equations 1-5."""
 
 PRESETS = {
     "thesis": {"td3": THESIS_TD3, "ddpg": THESIS_DDPG, "ppo": PPO_PRESETS["thesis"]},
