@@ -83,7 +83,7 @@ class ArriveObjective(Objective):
     | ``reward_collision``        | (1) same | -1 if the car touched a wall this step, else 1     | {-1, 1}      |
     | ``reward_closeness``        | (2)      | 1 - d / D, clipped                                 | [-1, 1]      |
     | ``reward_linear_velocity``  | (3)      | 2 - 4 abs(v - v*) / top speed, clipped             | [-2, 2]      |
-    | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / 1 rad/s, clipped               | [-1, 1]      |
+    | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / ``yaw_rate_scale``, clipped    | [-1, 1]      |
     | ``reward_effort``           | new      | -w (throttle^2 + steering^2 / 4), w ``effort_weight`` | [-1.25 w, 0] |
     | ``reward_arrival``          | new      | b (1 - d / r)^p at rest within r, else 0           | [0, b]       |
     | reward                      | (5)      | sum of the six / 5                                 |              |
@@ -102,6 +102,9 @@ class ArriveObjective(Objective):
     - (4): the thesis's threshold of 0.09 rad/s on the summed angular speeds is crossed by the
       chassis's pitch whenever the car accelerates, so the term is -1 on almost every moving step and
       cancels the speed term: standing still was the learners' trap. Only turning (yaw) costs here.
+      With the default scale of 1 rad/s the actors weaved and zig-zagged their steering on the way
+      (yaw rate over 0.09 rad/s on half the steps, against 2% for the scripted controller), which
+      equation 4 charges; the tuned preset sets 0.1 rad/s, so the term is -1 from 0.2 rad/s.
     - arrival: a reward for the state the skill promises, at rest on the goal; with
       ``arrival_precision`` > 0 it grows toward the goal's centre (the closeness term alone pays
       little for the last decimetres of a long approach).

@@ -62,7 +62,7 @@ def test_run_directory_holds_config_metrics_checkpoints_best_plots_and_recording
     assert {k: config[k] for k in ("primitive", "algo", "preset", "seed", "total_steps", "world")} == {
         "primitive": "forward-to-goal", "algo": "td3", "preset": "tuned", "seed": 0, "total_steps": 400,
         "world": "varied"}
-    assert config["env_kwargs"] == {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1}  # the tuned preset's setup
+    assert config["env_kwargs"] == {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1}
     assert config["hyperparameters"]["warmup"] == "scripted" and config["hyperparameters"]["prior_fraction"] == 0.5
     assert config["hyperparameters"]["actor_lr"] == 1e-3
     assert json.loads(layout.status.read_text())["state"] == "finished"
