@@ -129,11 +129,13 @@ def cases() -> dict[str, tuple[str, dict]]:
     return {**{w: (w, {}) for w in WORLDS}, **HELD_OUT}
 
 
-def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, jobs: int) -> list[dict]:
+def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, jobs: int,
+           cache: Path | None = None) -> list[dict]:
     """Every (run, case) result; the other groups (ablations) only in the four worlds.
 
     The first group and the scripted controller get ``episodes`` per world, held-out cases and
-    ablations ``side_episodes``.
+    ablations ``side_episodes``. With ``cache`` (a JSON file), results of the same run, case and
+    episode count are read from it instead of run again, and new ones are added to it.
     """
     first = next(iter(groups))
 
@@ -146,8 +148,20 @@ def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, job
             for label, (world, var) in cases().items():
                 if label in WORLDS or name == first:
                     work.append((str(run), label, world, var, count(name, label)))
+    stored = json.loads(cache.read_text()) if cache is not None and cache.is_file() else {}
+    todo = [job for job in work if _cache_key(job) not in stored]
     with ProcessPoolExecutor(jobs) as pool:
-        return list(pool.map(evaluate_one, work))
+        for job, result in zip(todo, pool.map(evaluate_one, todo), strict=True):
+            stored[_cache_key(job)] = result
+            if cache is not None:
+                atomic_write_json(cache, stored)
+    return [stored[_cache_key(job)] for job in work]
+
+
+def _cache_key(job: tuple) -> str:
+    run_dir, label, world, variations, episodes = job
+    when = (Path(run_dir) / "status.json").stat().st_mtime if run_dir else 0.0  # a retrained run is new
+    return json.dumps([run_dir or "scripted", label, world, variations, episodes, when], sort_keys=True)
 
 
 def _cell(rows: list[dict], dynamic: bool) -> str:
@@ -208,6 +222,8 @@ def main() -> None:
     parser.add_argument("--side-episodes", type=int, default=20, help="episodes per held-out case and ablation")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
+    parser.add_argument("--cache", type=Path, default=Path("runs/skill_report_cache.json"),
+                        help="results already computed, reused and extended (default runs/skill_report_cache.json)")
     args = parser.parse_args()
     groups: dict[str, list[Path]] = {}
     for entry in args.group:
@@ -218,7 +234,7 @@ def main() -> None:
         if not groups[name]:
             raise SystemExit(f"group {name!r}: no finished run matches {pattern!r}")
     costs = {str(run): run_cost(run) for runs in groups.values() for run in runs}
-    results = gather(groups, args.episodes, args.side_episodes, args.jobs)
+    results = gather(groups, args.episodes, args.side_episodes, args.jobs, args.cache)
     variants = {name: sorted(Path(p) for p in glob.glob(pattern))
                 for name, _, pattern in (v.partition("=") for v in args.variant)}
     text = tables(results, groups, costs) + "\n## Learning, run by run (training evaluations)\n\n" + progression(
