@@ -54,13 +54,16 @@ def plot(results: list[dict], worlds: list[str], path: Path) -> None:
         for skill in skills:
             rows = sorted((r for r in results if r["skill"] == skill and r["world"] == world), key=lambda r: r["goal"])
             goals = [r["goal"] for r in rows]
-            style = {"color": "black", "linestyle": "--", "linewidth": 2} if skill == REFERENCE else {}
-            axes[0, col].plot(goals, [100 * r["arrive_rate"] for r in rows], marker="o", label=skill, **style)
-            axes[1, col].plot(goals, [r["median_final_distance"] for r in rows], marker="o", label=skill, **style)
+            # the reference underneath, thin; the learned skills on top with open markers, so both show
+            style = ({"color": "black", "linestyle": "--", "linewidth": 1.2, "marker": ".", "zorder": 2}
+                     if skill == REFERENCE else {"marker": "o", "markersize": 8, "fillstyle": "none", "zorder": 3})
+            axes[0, col].plot(goals, [100 * r["arrive_rate"] for r in rows], label=skill, **style)
+            axes[1, col].plot(goals, [r["median_final_distance"] for r in rows], label=skill, **style)
+        farthest = max(r["median_final_distance"] for r in results if r["world"] == world)
         axes[0, col].set(title=world, xlabel="goal distance (m)", ylabel="arrive rate (%)", ylim=(-5, 105))
-        axes[1, col].set(xlabel="goal distance (m)", ylabel="median final distance to goal (m)", yscale="symlog",
-                         ylim=(0, None))
-        axes[1, col].axhline(0.2, color="grey", linewidth=0.8, linestyle=":")
+        axes[1, col].set(xlabel="goal distance (m)", ylabel="median final distance to goal (m)",
+                         ylim=(0, max(0.25, 1.15 * farthest)))
+        axes[1, col].axhline(0.2, color="grey", linewidth=0.8, linestyle=":", label="0.2 m")
         for ax in axes[:, col]:
             ax.grid(alpha=0.3)
     axes[0, 0].legend(loc="lower left", fontsize=8)
