@@ -124,25 +124,6 @@ def _run_algo(run_dir: Path) -> str:
         raise ValueError(f"{config} is corrupt or has no 'algo' field: {error}") from error
 
 
-def _finish_report_only(run_dir: Path) -> bool:
-    """A finished run killed before its plots and recording were written gets them; True if it was one."""
-    from primitives.runs.layout import RunLayout
-    from primitives.runs.lifecycle import RunLock, finish_report, report_is_missing
-    from primitives.runs.status import read_status
-
-    layout = RunLayout(run_dir)
-    if not layout.status.is_file() or read_status(layout).get("state") != "finished" or not report_is_missing(layout):
-        return False
-    lock = RunLock(layout.root)
-    try:
-        finish_report(layout)
-    finally:
-        lock.release()
-    print(f"{run_dir} had finished; wrote its missing plots and recording ({layout.plots}, {layout.recording})",
-          file=sys.stderr)
-    return True
-
-
 def default_run_dir(primitive: str, algo: str, preset: str, seed: int) -> Path:
     """``runs/<primitive>-<algo>-<preset>-s<seed>``, relative to the working directory."""
     return Path("runs") / f"{primitive}-{algo}-{preset}-s{seed}"
@@ -158,7 +139,10 @@ def handler(args: argparse.Namespace) -> int:
         check_writable(resolve_store_root(args.store))  # before training, not after it
     if args.resume is not None:
         _check_resume_alone(args)
-        if _finish_report_only(args.resume):
+        from primitives.runs.lifecycle import complete_finished_run
+
+        if complete_finished_run(args.resume):
+            print(f"{args.resume} had finished; wrote its missing plots and recording", file=sys.stderr)
             return 0
         algorithm = learner(_run_algo(args.resume))
         trainer = algorithm.trainer_type().resume(args.resume, **algorithm.options(async_env))

@@ -120,11 +120,6 @@ def field_docs() -> dict[str, str]:
     return LearnerConfig.field_docs()
 
 
-def field_types() -> dict[str, type]:
-    """Field name -> its Python type (``tuple`` for ``hidden_dims``)."""
-    return LearnerConfig.field_types()
-
-
 def parse_value(name: str, text: str) -> Any:
     """A command-line string as the type of ``LearnerConfig`` field ``name``."""
     return LearnerConfig.parse_value(name, text)

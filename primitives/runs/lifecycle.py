@@ -11,8 +11,8 @@ module owns what is the same for both:
   killed write left behind.
 - ``lifecycle``: around ``run()``: torch's thread count, SIGTERM as Ctrl-C, ``status.json``
   (running, interrupted, failed, finished) and the report (plots and ``training.rrd``).
-- ``report_is_missing``: a run killed after its status said "finished" but before its plots and
-  recording were written; ``--resume`` writes them (``finish_report``).
+- ``complete_finished_run``: a run killed after its status said "finished" but before its plots and
+  recording were written gets them (``--resume`` calls it first).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from typing import Any, Protocol
 from primitives.atomic import check_writable
 from primitives.runs.process import sigterm_as_interrupt, torch_threads
 from primitives.runs.layout import RunLayout
-from primitives.runs.status import write_status
+from primitives.runs.status import read_status, write_status
 
 LOCK_NAME = ".lock"
 """The lock file inside a run directory."""
@@ -150,3 +150,16 @@ def finish_report(layout: RunLayout) -> None:
 
     write_plots(layout)
     write_recording(layout)
+
+
+def complete_finished_run(run_dir: str | Path) -> bool:
+    """Write the plots and recording a finished run lacks (under its lock); True if it was such a run."""
+    layout = RunLayout(run_dir)
+    if not layout.status.is_file() or read_status(layout).get("state") != "finished" or not report_is_missing(layout):
+        return False
+    lock = RunLock(layout.root)
+    try:
+        finish_report(layout)
+    finally:
+        lock.release()
+    return True

@@ -5,12 +5,10 @@ import dataclasses
 import json
 import os
 import shutil
-import signal
 import subprocess
-import sys
-import time
 
 import pytest
+from _run_support import CLI, ENV, StopAt, sigterm_once_checkpointed
 
 from primitives.cli import main
 from primitives.learners import OffPolicyTrainer, resolve_config, train
@@ -20,23 +18,11 @@ from primitives.runs import RunLayout
 from primitives.runs.checksum import checksum_path
 from primitives.runs.lifecycle import RunInUseError, RunLock
 
-CLI = [sys.executable, "-c", "import sys; from primitives.cli import main; sys.exit(main())"]
-ENV = {**os.environ, "RERUN_ANALYTICS": "0"}
-
 
 def _config(**overrides):
     base = dict(total_steps=130, learning_starts=40, eval_every=50, eval_episodes=1, batch_size=8,
                 hidden_dims=(16, 16), buffer_size=500, keep_checkpoints=3)
     return resolve_config("forward-to-goal", "td3", "tuned", max_episode_steps=30, **{**base, **overrides})
-
-
-class _StopAt:
-    def __init__(self, step: int) -> None:
-        self.step = step
-
-    def __call__(self, trainer) -> None:
-        if trainer.step == self.step:
-            raise KeyboardInterrupt
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +56,7 @@ def test_a_second_process_cannot_train_into_a_run_directory_in_use(tmp_path):
 def test_a_checkpoint_with_flipped_bytes_is_refused_naming_the_last_good_one(tmp_path):
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
-        train(_config(total_steps=400), out, progress=False, callback=_StopAt(200))
+        train(_config(total_steps=400), out, progress=False, callback=StopAt(200))
     layout = RunLayout(out)
     (old_step, old), (_, newest) = checkpoint_files(layout)[-2:]
     assert checksum_path(newest).is_file()
@@ -90,7 +76,7 @@ def test_a_checkpoint_with_flipped_bytes_is_refused_naming_the_last_good_one(tmp
 def test_a_truncated_replay_chunk_is_a_clear_error_naming_the_file(tmp_path):
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
-        train(_config(total_steps=400), out, progress=False, callback=_StopAt(200))
+        train(_config(total_steps=400), out, progress=False, callback=StopAt(200))
     chunk = sorted((out / "checkpoints" / "replay").glob("rows-*.npz"))[-1]
     chunk.write_bytes(chunk.read_bytes()[:100])
     checksum_path(chunk).unlink()  # no checksum to catch it: the file itself must be diagnosed
@@ -145,17 +131,8 @@ def test_ppo_under_sigterm_records_interrupted_and_resumes(tmp_path):
     flags = ["--algo", "ppo", "--preset", "thesis", "--num-envs", "2", "--num-steps-per-env", "32",
              "--num-mini-batches", "2", "--num-learning-epochs", "1", "--eval-every", "64", "--eval-episodes", "1",
              "--vectorization", "sync", "--steps", "1280", "--max-episode-steps", "50", "--no-progress"]
-    process = subprocess.Popen([*CLI, "train", "--out", str(out), *flags], env=ENV, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and process.poll() is None:
-        status = json.loads((out / "status.json").read_text()) if (out / "status.json").is_file() else {}
-        if status.get("step", 0) >= 128:
-            break
-        time.sleep(0.1)
-    process.send_signal(signal.SIGTERM)
-    _, stderr = process.communicate(timeout=120)
-    assert process.returncode == 130, stderr
+    returncode, stderr = sigterm_once_checkpointed(out, flags, 128)
+    assert returncode == 130, stderr
     status = json.loads((out / "status.json").read_text())
     assert status["state"] == "interrupted" and 128 <= status["step"] < 1280, status
     trainer = PPOTrainer.resume(out)

@@ -1,12 +1,9 @@
 """``primitives train``: flags, defaults, resume from the command line, SIGTERM."""
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
+
+from _run_support import sigterm_once_checkpointed
 
 from primitives.cli import main
 from primitives.cli.train import default_run_dir
@@ -52,19 +49,8 @@ def test_sigterm_leaves_an_interrupted_run_that_resumes_to_the_end(tmp_path):
     flags = list(SMALL)
     flags[flags.index("--steps") + 1] = "500"
     flags[flags.index("--eval-every") + 1] = "30"
-    env = {**os.environ, "RERUN_ANALYTICS": "0"}
-    entry = "import sys; from primitives.cli import main; sys.exit(main())"
-    command = [sys.executable, "-c", entry, "train", "--out", str(out), *flags]
-    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and process.poll() is None:
-        status = json.loads((out / "status.json").read_text()) if (out / "status.json").is_file() else {}
-        if status.get("step", 0) >= 60:
-            break
-        time.sleep(0.1)
-    process.send_signal(signal.SIGTERM)
-    _, stderr = process.communicate(timeout=120)
-    assert process.returncode == 130, stderr
+    returncode, stderr = sigterm_once_checkpointed(out, flags, 60)
+    assert returncode == 130, stderr
     status = json.loads((out / "status.json").read_text())
     assert status["state"] == "interrupted" and 60 <= status["step"] < 500
     assert f"primitives train --resume {out}" in stderr

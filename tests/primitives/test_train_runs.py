@@ -6,6 +6,7 @@ import shutil
 
 import pytest
 import torch
+from _run_support import StopAt
 from rerun.chunk import RrdReader
 
 from primitives.learners import OffPolicyTrainer, resolve_config, resume, train
@@ -25,18 +26,9 @@ def _build_config(**overrides):
     return resolve_config("forward-to-goal", "td3", "tuned", max_episode_steps=50, **{**base, **overrides})
 
 
-class _Interrupt:
-    def __init__(self, at: int) -> None:
-        self.at = at
-
-    def __call__(self, trainer) -> None:
-        if trainer.step == self.at:
-            raise KeyboardInterrupt
-
-
 def _interrupted_run(path, **overrides):
     with pytest.raises(KeyboardInterrupt):
-        train(_build_config(**overrides), path, progress=False, callback=_Interrupt(INTERRUPT_AT))
+        train(_build_config(**overrides), path, progress=False, callback=StopAt(INTERRUPT_AT))
     return RunLayout(path)
 
 
