@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from primitives.learners.hyperparameters import Hyperparameters
+from primitives.learners.hyperparameters import Hyperparameters, hyperparameter
 from primitives.learners.hyperparameters import check as _check
 
 MATMUL_DTYPES = ("float32", "bfloat16")
@@ -29,64 +29,63 @@ class LearnerConfig(Hyperparameters):
         "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
     }
 
-    seed: int = 0
-    """seed of every random stream: networks, exploration, replay sampling, the env (SEED)"""
-    total_steps: int = 200_000
-    """environment steps of the whole run (table 4: TD3 200k, DDPG 250k)"""
-    learning_starts: int = 10_000
-    """warm-up: steps of the warm-up policy's actions before the first update (OBSERVATION)"""
-    warmup: str = "random"
-    """warm-up policy: random (uniform actions) or scripted (the primitive's baseline plus exploration noise)"""
-    prior_fraction: float = 0.0
-    """share of every batch drawn from the warm-up's transitions (RLPD's symmetric sampling); 0: uniform"""
-    buffer_size: int = 1_000_000
-    """replay capacity in transitions; the oldest are overwritten first"""
-    batch_size: int = 100
-    """transitions per update (BATCH_SIZE)"""
-    gamma: float = 0.99
-    """discount factor (GAMMA)"""
-    tau: float = 0.005
-    """soft target update rate: target <- (1 - tau) target + tau online (TAU)"""
-    actor_lr: float = 1e-6
-    """Adam learning rate of the actor (table 4)"""
-    critic_lr: float = 1e-6
-    """Adam learning rate of the critics (table 4)"""
-    exploration_noise: float = 0.1
-    """std of the Gaussian noise added to the actor's action while collecting, at every step (EXPLORE_NOISE)"""
-    noise_theta: float = 1.0
-    """noise correlation: lag-1 autocorrelation 1 - theta; 1 is independent per step (TD3), less wanders slower"""
-    policy_noise: float = 0.2
-    """std of the target policy smoothing noise; 0 turns smoothing off (NOISE)"""
-    noise_clip: float = 0.5
-    """the smoothing noise is clipped to [-noise_clip, noise_clip] (NOISE_CLIP)"""
-    policy_delay: int = 2
-    """critic updates per actor and target update (POLICY_FREQUENCY)"""
-    n_critics: int = 2
-    """Q-networks: 2 for TD3's clipped double-Q, 1 for DDPG"""
-    hidden_dims: tuple[int, int] = (400, 300)
-    """hidden layer widths of actor and critics (sections 4.6.3, 4.6.4)"""
-    encoder: str = "identity"
-    """fixed observation encoder in front of both networks (primitives.learners.encoders), part of the export"""
-    critic_layer_norm: bool = False
-    """LayerNorm (no learned scale) on the critics' hidden layers (RLPD's stabiliser)"""
-    smoothness_temporal: float = 0.0
-    """CAPS's temporal smoothness: weight of mean ||pi(s) - pi(s')|| in the actor's loss; 0: off"""
-    smoothness_spatial: float = 0.0
-    """CAPS's spatial smoothness: weight of mean ||pi(s) - pi(s + noise)|| in the actor's loss; 0: off"""
-    smoothness_sigma: float = 0.05
-    """std of the spatial smoothness noise, in the actor's normalised feature units"""
-    normalize_obs: bool = False
-    """running mean/std observation normalisation, kept inside the actor (so exports take raw obs)"""
-    eval_every: int = 5_000
-    """environment steps between deterministic evaluations (EVAL_FREQUENCY)"""
-    eval_episodes: int = 10
-    """episodes per evaluation (section 5.1)"""
-    matmul_dtype: str = "float32"
-    """precision of the updates' matrix products: float32, or bfloat16 (autocast, float32 weights)"""
-    torch_threads: int = 1
-    """torch intra-op threads (results depend on it, so it is part of the config)"""
-    keep_checkpoints: int = 2
-    """how many of the newest checkpoints to keep on disk"""
+    seed: int = hyperparameter(0, "seed of every random stream: networks, exploration, replay sampling, the env (SEED)")
+    total_steps: int = hyperparameter(200_000, "environment steps of the whole run (table 4: TD3 200k, DDPG 250k)")
+    learning_starts: int = hyperparameter(
+        10_000, "warm-up: steps of the warm-up policy's actions before the first update (OBSERVATION)"
+    )
+    warmup: str = hyperparameter(
+        "random",
+        "warm-up policy: random (uniform actions) or scripted (the primitive's baseline plus exploration noise)",
+    )
+    prior_fraction: float = hyperparameter(
+        0.0, "share of every batch drawn from the warm-up's transitions (RLPD's symmetric sampling); 0: uniform"
+    )
+    buffer_size: int = hyperparameter(1_000_000, "replay capacity in transitions; the oldest are overwritten first")
+    batch_size: int = hyperparameter(100, "transitions per update (BATCH_SIZE)")
+    gamma: float = hyperparameter(0.99, "discount factor (GAMMA)")
+    tau: float = hyperparameter(0.005, "soft target update rate: target <- (1 - tau) target + tau online (TAU)")
+    actor_lr: float = hyperparameter(1e-6, "Adam learning rate of the actor (table 4)")
+    critic_lr: float = hyperparameter(1e-6, "Adam learning rate of the critics (table 4)")
+    exploration_noise: float = hyperparameter(
+        0.1, "std of the Gaussian noise added to the actor's action while collecting, at every step (EXPLORE_NOISE)"
+    )
+    noise_theta: float = hyperparameter(
+        1.0, "noise correlation: lag-1 autocorrelation 1 - theta; 1 is independent per step (TD3), less wanders slower"
+    )
+    policy_noise: float = hyperparameter(0.2, "std of the target policy smoothing noise; 0 turns smoothing off (NOISE)")
+    noise_clip: float = hyperparameter(0.5, "the smoothing noise is clipped to [-noise_clip, noise_clip] (NOISE_CLIP)")
+    policy_delay: int = hyperparameter(2, "critic updates per actor and target update (POLICY_FREQUENCY)")
+    n_critics: int = hyperparameter(2, "Q-networks: 2 for TD3's clipped double-Q, 1 for DDPG")
+    hidden_dims: tuple[int, int] = hyperparameter(
+        (400, 300), "hidden layer widths of actor and critics (sections 4.6.3, 4.6.4)"
+    )
+    encoder: str = hyperparameter(
+        "identity",
+        "fixed observation encoder in front of both networks (primitives.learners.encoders), part of the export",
+    )
+    critic_layer_norm: bool = hyperparameter(
+        False, "LayerNorm (no learned scale) on the critics' hidden layers (RLPD's stabiliser)"
+    )
+    smoothness_temporal: float = hyperparameter(
+        0.0, "CAPS's temporal smoothness: weight of mean ||pi(s) - pi(s')|| in the actor's loss; 0: off"
+    )
+    smoothness_spatial: float = hyperparameter(
+        0.0, "CAPS's spatial smoothness: weight of mean ||pi(s) - pi(s + noise)|| in the actor's loss; 0: off"
+    )
+    smoothness_sigma: float = hyperparameter(
+        0.05, "std of the spatial smoothness noise, in the actor's normalised feature units"
+    )
+    normalize_obs: bool = hyperparameter(
+        False, "running mean/std observation normalisation, kept inside the actor (so exports take raw obs)"
+    )
+    eval_every: int = hyperparameter(5_000, "environment steps between deterministic evaluations (EVAL_FREQUENCY)")
+    eval_episodes: int = hyperparameter(10, "episodes per evaluation (section 5.1)")
+    matmul_dtype: str = hyperparameter(
+        "float32", "precision of the updates' matrix products: float32, or bfloat16 (autocast, float32 weights)"
+    )
+    torch_threads: int = hyperparameter(1, "torch intra-op threads (results depend on it, so it is part of the config)")
+    keep_checkpoints: int = hyperparameter(2, "how many of the newest checkpoints to keep on disk")
 
     def __post_init__(self) -> None:
         for name in ("total_steps", "buffer_size", "batch_size", "policy_delay", "n_critics", "eval_every",

@@ -1,23 +1,24 @@
 """The base of every learner's hyperparameter dataclass (``LearnerConfig``, ``PPOConfig``).
 
-A learner's hyperparameters are one frozen dataclass whose fields each carry a default and, in the
-line under them, a docstring (as CleanRL's ``Args`` read with tyro). The fields themselves come from
-``dataclasses.fields``, so a field without a docstring is still a hyperparameter, only without help.
-The base gives every such dataclass the same ``replace``, ``to_dict``, ``from_dict``, field listing
-and command-line parsing.
+A learner's hyperparameters are one frozen dataclass whose fields each carry a default and their
+meaning, declared together with ``hyperparameter(default, help)`` (the help lives in the field's
+``metadata``, where ``dataclasses.fields`` finds it). A plain field is still a hyperparameter, only
+without help. The base gives every such dataclass the same ``replace``, ``to_dict``, ``from_dict``,
+field listing and command-line parsing.
 """
 
 from __future__ import annotations
 
-import ast
 import dataclasses
-import inspect
-import textwrap
 import typing
-from functools import cache
 from typing import Any, ClassVar, TypeVar
 
 T = TypeVar("T", bound="Hyperparameters")
+
+
+def hyperparameter(default: Any, help: str) -> Any:
+    """A dataclass field with its ``default`` and its meaning, ``help`` (shown by ``--help``, kept in ``metadata``)."""
+    return dataclasses.field(default=default, metadata={"help": help})
 
 
 class Hyperparameters:
@@ -34,8 +35,8 @@ class Hyperparameters:
 
     @classmethod
     def field_docs(cls) -> dict[str, str]:
-        """Field name -> its help text (the docstring line under it, or "" when it has none), in order."""
-        return _field_docs(cls)
+        """Field name -> its help text ("" for a field declared without ``hyperparameter``), in order."""
+        return {f.name: f.metadata.get("help", "") for f in dataclasses.fields(cls)}
 
     @classmethod
     def field_types(cls) -> dict[str, type]:
@@ -92,16 +93,3 @@ def check(name: str, value: Any, ok: bool, expected: str) -> None:
     if not ok:
         raise ValueError(f"{name} must be {expected}, got {value!r}")
 
-
-@cache
-def _field_docs(cls: type) -> dict[str, str]:
-    docs: dict[str, str] = {}
-    for klass in reversed(cls.__mro__):
-        if not dataclasses.is_dataclass(klass):
-            continue
-        body = ast.parse(textwrap.dedent(inspect.getsource(klass))).body[0].body
-        for node, after in zip(body, body[1:], strict=False):
-            documented = isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant)
-            if isinstance(node, ast.AnnAssign) and documented:
-                docs[node.target.id] = str(after.value.value)
-    return {f.name: docs.get(f.name, "") for f in dataclasses.fields(cls)}

@@ -8,7 +8,7 @@ import pytest
 from primitives.forward_to_goal.presets import PRESETS
 from primitives.learners import LearnerConfig, ReplayBuffer, RunConfig, resolve_config
 from primitives.learners.config import field_docs, parse_value
-from primitives.learners.hyperparameters import Hyperparameters
+from primitives.learners.hyperparameters import Hyperparameters, hyperparameter
 
 
 def _build_buffer(capacity=4, seed=0) -> ReplayBuffer:
@@ -85,11 +85,10 @@ def test_every_field_has_a_docstring_and_unknown_overrides_are_refused():
         LearnerConfig().replace(learning_rate=1e-3)
 
 
-def test_a_field_without_a_docstring_is_still_a_hyperparameter():
+def test_a_field_without_help_is_still_a_hyperparameter():
     @dataclasses.dataclass(frozen=True)
     class Sketch(Hyperparameters):
-        width: int = 3
-        """documented"""
+        width: int = hyperparameter(3, "documented")
         depth: int = 2
 
     assert Sketch.field_docs() == {"width": "documented", "depth": ""}

@@ -7,7 +7,7 @@ import os
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from primitives.learners.hyperparameters import Hyperparameters, check
+from primitives.learners.hyperparameters import Hyperparameters, check, hyperparameter
 
 VECTORIZATIONS = ("auto", "sync", "async")
 """How the worlds are stepped: chosen by the machine, in this process, or one subprocess per world."""
@@ -28,58 +28,52 @@ class PPOConfig(Hyperparameters):
 
     label: ClassVar[str] = "PPO hyperparameter"
 
-    seed: int = 0
-    """seed of every random stream: networks, action sampling, minibatches, the worlds (world i gets seed + i)"""
-    total_steps: int = 200_000
-    """environment steps of the whole run, rounded up to whole iterations (as TD3's table-4 budget)"""
-    num_envs: int = 4
-    """copies of the world stepped together (4: the fastest collection on 2 cores, benchmarks/ppo_collection.py)"""
-    vectorization: str = "auto"
-    """sync (one process), async (a subprocess per world) or auto (async when cores outnumber worlds); same numbers"""
-    num_steps_per_env: int = 256
-    """steps collected per world per iteration (the rollout length)"""
-    num_learning_epochs: int = 5
-    """passes over each rollout"""
-    num_mini_batches: int = 4
-    """minibatches per pass"""
-    clip_param: float = 0.2
-    """PPO ratio clip epsilon (also clips the value loss)"""
-    gamma: float = 0.99
-    """discount factor"""
-    lam: float = 0.95
-    """GAE lambda"""
-    value_loss_coef: float = 1.0
-    """weight of the value loss"""
-    entropy_coef: float = 0.005
-    """weight of the entropy bonus"""
-    learning_rate: float = 3e-4
-    """Adam learning rate (the start value when the schedule is adaptive)"""
-    max_grad_norm: float = 1.0
-    """gradient norm clip of actor and critic"""
-    schedule: str = "fixed"
-    """fixed, or adaptive (the learning rate follows desired_kl; with minibatches this small it sinks to 1e-5)"""
-    desired_kl: float = 0.01
-    """target KL divergence per update of the adaptive schedule"""
-    use_clipped_value_loss: bool = True
-    """clip the value update like the policy update"""
-    init_noise_std: float = 0.5
-    """initial std of the Gaussian around the actor's mean (learned; actions are clipped to [-1, 1] by the env)"""
-    hidden_dims: tuple[int, int] = (400, 300)
-    """actor widths: obs -> first (ReLU) -> second (tanh) -> action mean (tanh), the project's Actor"""
-    critic_hidden_dims: tuple[int, ...] = (400, 300)
-    """critic widths"""
-    critic_activation: str = "elu"
-    """critic activation"""
-    normalize_obs: bool = True
-    """running mean/std observation normalisation of actor and critic (folded into the exported actor)"""
-    eval_every: int = 10_000
-    """environment steps between deterministic evaluations, rounded to whole iterations"""
-    eval_episodes: int = 10
-    """episodes per evaluation (section 5.1)"""
-    torch_threads: int = 1
-    """torch intra-op threads (results depend on it, so it is part of the config)"""
-    keep_checkpoints: int = 2
-    """how many of the newest checkpoints to keep on disk"""
+    seed: int = hyperparameter(
+        0, "seed of every random stream: networks, action sampling, minibatches, the worlds (world i gets seed + i)"
+    )
+    total_steps: int = hyperparameter(
+        200_000, "environment steps of the whole run, rounded up to whole iterations (as TD3's table-4 budget)"
+    )
+    num_envs: int = hyperparameter(
+        4, "copies of the world stepped together (4: the fastest collection on 2 cores, benchmarks/ppo_collection.py)"
+    )
+    vectorization: str = hyperparameter(
+        "auto",
+        "sync (one process), async (a subprocess per world) or auto (async when cores outnumber worlds); same numbers",
+    )
+    num_steps_per_env: int = hyperparameter(256, "steps collected per world per iteration (the rollout length)")
+    num_learning_epochs: int = hyperparameter(5, "passes over each rollout")
+    num_mini_batches: int = hyperparameter(4, "minibatches per pass")
+    clip_param: float = hyperparameter(0.2, "PPO ratio clip epsilon (also clips the value loss)")
+    gamma: float = hyperparameter(0.99, "discount factor")
+    lam: float = hyperparameter(0.95, "GAE lambda")
+    value_loss_coef: float = hyperparameter(1.0, "weight of the value loss")
+    entropy_coef: float = hyperparameter(0.005, "weight of the entropy bonus")
+    learning_rate: float = hyperparameter(3e-4, "Adam learning rate (the start value when the schedule is adaptive)")
+    max_grad_norm: float = hyperparameter(1.0, "gradient norm clip of actor and critic")
+    schedule: str = hyperparameter(
+        "fixed",
+        "fixed, or adaptive (the learning rate follows desired_kl; with minibatches this small it sinks to 1e-5)",
+    )
+    desired_kl: float = hyperparameter(0.01, "target KL divergence per update of the adaptive schedule")
+    use_clipped_value_loss: bool = hyperparameter(True, "clip the value update like the policy update")
+    init_noise_std: float = hyperparameter(
+        0.5, "initial std of the Gaussian around the actor's mean (learned; actions are clipped to [-1, 1] by the env)"
+    )
+    hidden_dims: tuple[int, int] = hyperparameter(
+        (400, 300), "actor widths: obs -> first (ReLU) -> second (tanh) -> action mean (tanh), the project's Actor"
+    )
+    critic_hidden_dims: tuple[int, ...] = hyperparameter((400, 300), "critic widths")
+    critic_activation: str = hyperparameter("elu", "critic activation")
+    normalize_obs: bool = hyperparameter(
+        True, "running mean/std observation normalisation of actor and critic (folded into the exported actor)"
+    )
+    eval_every: int = hyperparameter(
+        10_000, "environment steps between deterministic evaluations, rounded to whole iterations"
+    )
+    eval_episodes: int = hyperparameter(10, "episodes per evaluation (section 5.1)")
+    torch_threads: int = hyperparameter(1, "torch intra-op threads (results depend on it, so it is part of the config)")
+    keep_checkpoints: int = hyperparameter(2, "how many of the newest checkpoints to keep on disk")
 
     def __post_init__(self) -> None:
         for name in ("total_steps", "num_envs", "num_steps_per_env", "num_learning_epochs", "num_mini_batches",
