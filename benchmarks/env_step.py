@@ -32,7 +32,7 @@ def env_rate(env, actions) -> float:
 
 def raw_rate(env, actions) -> float:
     base = env.unwrapped
-    p, car, lidar = base._p, base.car.body, base.lidar
+    p, car, lidar = base.arena.client, base.car.body, base.lidar
     substeps = base.physics_substeps
     directions = np.stack([np.cos(lidar.angles), np.sin(lidar.angles), np.zeros_like(lidar.angles)], axis=1)
     starts = (lidar.min_range * directions).tolist()

@@ -3,34 +3,19 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from envs.bullet import connect
+from envs.arena import TIME_STEP, Arena
 from envs.frame import TaskFrame
-from envs.layout import ACTION_SIZE, OBS_LAYOUT, OBS_LIMIT, OBS_SIZE
+from envs.layout import OBS_LAYOUT, OBS_SIZE
 from envs.lidar import Lidar
 from envs.objective import Objective, Situation
-from envs.racecar import TOP_SPEED, Racecar
-from envs.world_distribution import EpisodeLayout, MovableWalls, WorldDistribution, resolve_world
+from envs.racecar import TOP_SPEED, friction_range
+from envs.spaces import action_space, observation_space, validate_action
+from envs.world_distribution import EpisodeLayout, WorldDistribution, resolve_world
 from envs.worlds import World
-
-TIME_STEP = 0.01
-"""Physics time step (s): 100 Hz."""
-CONTACT_TOLERANCE = 1e-3
-"""A contact point closer than this (m) counts as touching a wall."""
-
-
-def validate_action(action: Any) -> np.ndarray:
-    """Check an action and clip it into [-1, 1]; a wrong shape or a non-finite value raises ValueError."""
-    a = np.asarray(action, dtype=np.float64)
-    if a.shape != (ACTION_SIZE,):
-        raise ValueError(f"action has shape {a.shape}, expected ({ACTION_SIZE},) = [throttle, steering]")
-    if not np.isfinite(a).all():
-        raise ValueError(f"action {a.tolist()} is not finite; expected two finite values in [-1, 1]")
-    return np.minimum(np.maximum(a, -1.0), 1.0)
 
 
 class DiffDriveEnv(gym.Env):
@@ -150,7 +135,7 @@ class DiffDriveEnv(gym.Env):
                             ("lidar_dropout", lidar_dropout)):
             if not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number, got {value}")
-        self._friction_range = _friction_range(wheel_friction)
+        self._friction_range = friction_range(wheel_friction)
         resolved = resolve_world(world)
         self.distribution: WorldDistribution | None = None
         if isinstance(resolved, WorldDistribution):
@@ -169,83 +154,39 @@ class DiffDriveEnv(gym.Env):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / (physics_substeps * TIME_STEP))}
 
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (ACTION_SIZE,), dtype=np.float32)
-        self.observation_space = _observation_space()
+        self.action_space = action_space()
+        self.observation_space = observation_space()
 
-        self._p = connect()
-        self._build_world()
+        self.arena = Arena(self.world.walls, movable_walls=self.distribution is not None, goal_radius=goal_radius)
+        """The physics world: the PyBullet client, the car, the walls and the goal marker."""
+        self.car = self.arena.car
+        p = self.arena.client
         # bound once: BulletClient's attribute lookup costs more than these calls themselves
-        p = self._p
         self._step_simulation = p.stepSimulation
-        self._contact_points = p.getContactPoints
         self._base_pose = p.getBasePositionAndOrientation
         self._base_velocity = p.getBaseVelocity
-        self.lidar = Lidar(
-            self._p, self.car.body, self.car.lidar_link, noise_std=lidar_noise_std, dropout=lidar_dropout
-        )
+        self.lidar = Lidar(p, self.car.body, self.car.lidar_link, noise_std=lidar_noise_std, dropout=lidar_dropout)
         self._frame = TaskFrame()
         self._goal = np.zeros(2)
         self._start_goal_distance = 1.0
         self._goals_reached = 0
-
-    # -- world construction -------------------------------------------------------------------
-    def _build_world(self) -> None:
-        p = self._p
-        p.setGravity(0, 0, -9.81)
-        p.setTimeStep(TIME_STEP)
-        # restoreState keeps the contact manifolds' order, which earlier episodes shuffle and the solver
-        # follows; sorted pairs make an episode depend on its seed and actions only (exact resume).
-        p.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
-        self.car = Racecar(p)
-        self.ground = p.loadURDF("plane.urdf")
-        self.movable_walls = MovableWalls(p) if self.distribution is not None else None
-        self.walls = self._add_walls(self.world.walls)
-        self._wall_bodies = frozenset(
-            self.movable_walls.bodies if self.movable_walls else (() if self.walls is None else (self.walls,))
-        )
-        marker = p.createVisualShape(
-            p.GEOM_CYLINDER, radius=self.goal_radius, length=0.01, rgbaColor=[0.1, 0.8, 0.2, 0.6]
-        )
-        self.goal_marker = p.createMultiBody(baseMass=0, baseVisualShapeIndex=marker, basePosition=[0, 0, 0.005])
-        for _ in range(50):  # let the suspension settle once; every reset restores this state
-            p.stepSimulation()
-        self._settled = p.saveState()
-
-    def _add_walls(self, walls) -> int | None:
-        """All walls as one static body with a compound shape (one contact query per substep)."""
-        if not walls:
-            return None
-        p = self._p
-        n = len(walls)
-        halves = [[w.half_extents[0], w.half_extents[1], w.height / 2] for w in walls]
-        centres = [[w.center[0], w.center[1], w.height / 2] for w in walls]
-        shape = p.createCollisionShapeArray([p.GEOM_BOX] * n, halfExtents=halves, collisionFramePositions=centres)
-        visual = p.createVisualShapeArray(
-            [p.GEOM_BOX] * n, halfExtents=halves, visualFramePositions=centres, rgbaColors=[[0.55, 0.55, 0.6, 1]] * n
-        )
-        return p.createMultiBody(0, shape, visual, [0, 0, 0])
 
     # -- gymnasium API ------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode; ``options`` may set ``goal_distance`` (m) for this episode only."""
         super().reset(seed=seed)
         rng = self.np_random
-        self._p.restoreState(self._settled)
+        self.arena.restore()
         if self.distribution is not None:
             layout = self.layout = self.distribution.sample(rng)
-            self.movable_walls.place(layout)
+            self.arena.movable_walls.place(layout)
             self.lidar.noise_std, self.lidar.dropout = layout.lidar_noise_std, layout.lidar_dropout
             (x, y), yaw, goal_world = layout.start, layout.yaw, layout.goal
             friction = layout.wheel_friction
             self._frame = TaskFrame.toward((x, y), goal_world)
             distance = math.hypot(goal_world[0] - x, goal_world[1] - y)
         else:
-            world = self.world
-            jx, jy = world.start_jitter
-            x = world.start[0] + rng.uniform(-jx, jx)
-            y = world.start[1] + rng.uniform(-jy, jy)
-            yaw = math.pi / 2 + rng.uniform(-world.yaw_jitter, world.yaw_jitter)
-            distance = float(rng.uniform(*world.goal_distance))
+            x, y, yaw, distance = self.world.draw_start(rng)
             low, high = self._friction_range
             friction = low if low == high else float(rng.uniform(low, high))
             self._frame = TaskFrame((x, y), math.pi / 2)
@@ -268,7 +209,7 @@ class DiffDriveEnv(gym.Env):
         collided = False
         for _ in range(self.physics_substeps):
             self._step_simulation()
-            collided = collided or self._touching_wall()
+            collided = collided or self.arena.touching_wall()
         obs, info = self._observe(collided, np.array([throttle, steering]))
         s = self._situation
         reward, components = self.objective.reward(s)
@@ -286,7 +227,7 @@ class DiffDriveEnv(gym.Env):
         """Move the goal to ``goal_xy`` in the episode's task frame (the composer sets each leg's goal)."""
         self._goal = np.array(goal_xy, dtype=np.float64)
         wx, wy, _ = self._frame.points_to_world(np.array([goal_xy[0], goal_xy[1], 0.0]))
-        self._p.resetBasePositionAndOrientation(self.goal_marker, [wx, wy, 0.005], [0, 0, 0, 1])
+        self.arena.move_goal_marker(float(wx), float(wy))
 
     @property
     def task_frame(self) -> TaskFrame:
@@ -310,35 +251,21 @@ class DiffDriveEnv(gym.Env):
 
     def lidar_origin(self) -> np.ndarray:
         """(3,) where the lidar's rays start, world frame."""
-        return np.asarray(self._p.getLinkState(self.car.body, self.car.lidar_link)[0], dtype=np.float64)
+        return np.asarray(self.arena.client.getLinkState(self.car.body, self.car.lidar_link)[0], dtype=np.float64)
 
     def render(self):
         """An RGB frame (240, 320, 3) uint8 from a chase camera, through PyBullet's TinyRenderer."""
         if self.render_mode != "rgb_array":
             return None
-        p = self._p
-        pos, orn = p.getBasePositionAndOrientation(self.car.body)
-        yaw = math.degrees(self.car.heading_of(orn))
-        view = p.computeViewMatrixFromYawPitchRoll(pos, 3.0, yaw - 90.0, -35.0, 0.0, 2)
-        proj = p.computeProjectionMatrixFOV(60.0, 320 / 240, 0.1, 50.0)
-        _, _, rgba, _, _ = p.getCameraImage(320, 240, view, proj, renderer=p.ER_TINY_RENDERER)
-        return np.asarray(rgba, dtype=np.uint8).reshape(240, 320, 4)[:, :, :3]
+        return self.arena.chase_camera_frame()
 
     def close(self):
         """Disconnect this env's PyBullet client."""
-        if getattr(self, "_p", None) is not None:
-            self._p.disconnect()
-            self._p = None
+        if getattr(self, "arena", None) is not None:
+            self.arena.close()
+            self.arena = None
 
     # -- internals ----------------------------------------------------------------------------
-    def _touching_wall(self) -> bool:
-        if self.walls is not None:
-            return any(c[8] <= CONTACT_TOLERANCE for c in self._contact_points(self.car.body, self.walls))
-        if self.movable_walls is None:
-            return False
-        walls = self._wall_bodies
-        return any(c[2] in walls and c[8] <= CONTACT_TOLERANCE for c in self._contact_points(self.car.body))
-
     def _observe(self, collided: bool, action: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
         frame = self._frame
         pos, orn = self._base_pose(self.car.body)
@@ -379,17 +306,3 @@ class DiffDriveEnv(gym.Env):
         }
         return obs, info
 
-
-def _friction_range(value: float | tuple[float, float]) -> tuple[float, float]:
-    low, high = (value, value) if isinstance(value, int | float) else tuple(value)
-    if not (math.isfinite(low) and math.isfinite(high) and 0.0 < low <= high):
-        raise ValueError(f"wheel_friction must be a positive multiplier or a range 0 < low <= high, got {value}")
-    return float(low), float(high)
-
-
-def _observation_space() -> gym.spaces.Box:
-    low = np.full(OBS_SIZE, -OBS_LIMIT, dtype=np.float32)
-    high = np.full(OBS_SIZE, OBS_LIMIT, dtype=np.float32)
-    low[OBS_LAYOUT["orientation"]], high[OBS_LAYOUT["orientation"]] = -1.0, 1.0
-    low[OBS_LAYOUT["lidar_hit_fraction"]], high[OBS_LAYOUT["lidar_hit_fraction"]] = 0.0, 1.0
-    return gym.spaces.Box(low, high, dtype=np.float32)

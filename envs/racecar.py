@@ -89,3 +89,11 @@ class Racecar:
     def heading_of(self, orientation) -> float:
         """World yaw (radians) of the car's nose for a base orientation quaternion."""
         return yaw_of(orientation)
+
+
+def friction_range(value: float | tuple[float, float]) -> tuple[float, float]:
+    """A wheel-friction argument (a multiplier, or a range to draw from) as ``(low, high)``, checked."""
+    low, high = (value, value) if isinstance(value, int | float) else tuple(value)
+    if not (math.isfinite(low) and math.isfinite(high) and 0.0 < low <= high):
+        raise ValueError(f"wheel_friction must be a positive multiplier or a range 0 < low <= high, got {value}")
+    return float(low), float(high)

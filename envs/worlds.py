@@ -94,6 +94,14 @@ class World:
             overrides["goal_distance"] = (float(overrides["goal_distance"]),) * 2
         return replace(self, **overrides)
 
+    def draw_start(self, rng) -> tuple[float, float, float, float]:
+        """An episode's start ``(x, y, yaw)`` and goal distance from ``rng``, in this order of draws."""
+        jx, jy = self.start_jitter
+        x = self.start[0] + rng.uniform(-jx, jx)
+        y = self.start[1] + rng.uniform(-jy, jy)
+        yaw = math.pi / 2 + rng.uniform(-self.yaw_jitter, self.yaw_jitter)
+        return float(x), float(y), float(yaw), float(rng.uniform(*self.goal_distance))
+
 
 HALF_WIDTH = 1.0
 """Half the width of the walled path (m): the path is 2 m wide."""
