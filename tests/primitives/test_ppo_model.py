@@ -60,6 +60,21 @@ def test_to_actor_gives_exactly_the_models_deterministic_output(normalize_obs):
         assert actor.normalizer.count == len(obs)
 
 
+@pytest.mark.parametrize("normalize_obs", [True, False])
+def test_an_encoder_sits_before_the_normaliser_and_travels_into_the_actor(normalize_obs):
+    model = _build_model(normalize_obs, encoder="goal-bearing", hidden_dims=(64, 64))
+    actor = to_actor(model)
+    assert actor.encoder_name == "goal-bearing" and actor.feature_dim == 108 and actor.obs_dim == 414
+    obs = torch.from_numpy(_observations().copy())
+    with torch.no_grad():
+        expected = model(TensorDict({OBS_GROUP: obs}, batch_size=[len(obs)]))
+        torch.testing.assert_close(actor(obs), expected, rtol=0.0, atol=0.0)
+    assert expected.std() > 0.01
+    if normalize_obs:  # the statistics are over the 108 features, fed raw observations by rsl-rl-lib
+        features = actor.encoder(obs)
+        torch.testing.assert_close(actor.normalizer.mean, features.mean(0), rtol=1e-4, atol=1e-4)
+
+
 def test_to_actor_copies_so_later_training_does_not_change_the_saved_actor():
     model = _build_model()
     actor = to_actor(model)

@@ -27,6 +27,7 @@ class PPOConfig(Hyperparameters):
     """
 
     label: ClassVar[str] = "PPO hyperparameter"
+    added_fields: ClassVar[dict[str, Any]] = {"encoder": "identity"}
 
     seed: int = hyperparameter(
         0, "seed of every random stream: networks, action sampling, minibatches, the worlds (world i gets seed + i)"
@@ -59,6 +60,9 @@ class PPOConfig(Hyperparameters):
     use_clipped_value_loss: bool = hyperparameter(True, "clip the value update like the policy update")
     init_noise_std: float = hyperparameter(
         0.5, "initial std of the Gaussian around the actor's mean (learned; actions are clipped to [-1, 1] by the env)"
+    )
+    encoder: str = hyperparameter(
+        "identity", "fixed observation encoder in front of the actor (primitives.learners.encoders), part of the export"
     )
     hidden_dims: tuple[int, int] = hyperparameter(
         (400, 300), "actor widths: obs -> first (ReLU) -> second (tanh) -> action mean (tanh), the project's Actor"
@@ -153,6 +157,7 @@ class PPOConfig(Hyperparameters):
                 "class_name": actor_class,
                 "hidden_dims": list(self.hidden_dims),
                 "obs_normalization": self.normalize_obs,
+                "encoder": self.encoder,
                 "distribution_cfg": {"class_name": distribution_class, "init_std": self.init_noise_std},
             },
             "critic": {
