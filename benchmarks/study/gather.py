@@ -17,34 +17,55 @@ from primitives.runs.metrics import read_metrics
 RUN_NAME = re.compile(r"^(?:(?P<primitive>[a-z0-9-]+)-)??(?P<algo>td3|ddpg|ppo)-(?P<preset>[a-z0-9_]+)-s(?P<seed>\d+)$")
 """A run directory's name: ``ALGO-PRESET-sSEED`` (``benchmarks/learning_curve.py``) or the CLI's default
 ``PRIMITIVE-ALGO-PRESET-sSEED``."""
-
-
 ALGOS = ("td3", "ddpg", "ppo")
-
-
-_SPEC = get_spec("forward-to-goal")
-WORLDS = (_SPEC.train_world, *_SPEC.transfer_worlds)
-"""The training world first, then the thesis's three unseen worlds."""
+"""The learners, in the tables' order."""
 _THESIS = tomllib.loads((Path(__file__).with_name("thesis.toml")).read_text(encoding="utf-8"))
-THESIS_TABLE4: dict[str, dict[str, float]] = _THESIS["table4"]
-"""Table 4 of the thesis, by algorithm (``thesis.toml``)."""
-THESIS_TABLE5: dict[tuple[str, str], float] = {
-    (world, algo): value for world, row in _THESIS["table5"].items() for algo, value in row.items()
-}
-"""Table 5 of the thesis, by (world, algorithm)."""
-VARIANTS: dict[str, str] = _THESIS["variants"]
-"""Runs of a preset with some values overridden, named ``ALGO-PRESET_LABEL-sSEED``: what they changed."""
+
+
+@dataclass(frozen=True)
+class Study:
+    """What a report of one primitive compares: its worlds, and the thesis's figures for it (``thesis.toml``).
+
+    Attributes:
+        primitive: the registered primitive's name.
+        worlds: its training world first, then its transfer worlds (the spec's).
+        table4: the thesis's table 4 by algorithm ({} for a primitive the thesis has no figures of).
+        table5: the thesis's table 5 by (world, algorithm).
+        variants: runs of a preset with some values overridden (``ALGO-PRESET_LABEL-sSEED``): what they changed.
+    """
+
+    primitive: str
+    worlds: tuple[str, ...]
+    table4: dict[str, dict[str, float]] = field(default_factory=dict)
+    table5: dict[tuple[str, str], float] = field(default_factory=dict)
+    variants: dict[str, str] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, primitive: str) -> Study:
+        """The study of a registered ``primitive`` (an unknown name raises the registry's error)."""
+        spec = get_spec(primitive)
+        figures = _THESIS.get(primitive, {})
+        table5 = {(world, algo): value
+                  for world, row in figures.get("table5", {}).items() for algo, value in row.items()}
+        return cls(primitive, (spec.train_world, *spec.transfer_worlds), figures.get("table4", {}), table5,
+                   figures.get("variants", {}))
+
+    @property
+    def stem(self) -> str:
+        """The report's file name stem: ``forward_to_goal`` for ``forward-to-goal``."""
+        return self.primitive.replace("-", "_")
+
+    @property
+    def unseen(self) -> tuple[str, ...]:
+        """The transfer worlds (every world but the training world)."""
+        return self.worlds[1:]
 
 
 LOSS_WINDOW = 5_000
 """Final actor and critic losses are the mean over this many last update steps."""
 
 
-
-
 @dataclass(frozen=True)
-
-
 class TrainingSummary:
     """One run's table 4 figures."""
 
@@ -115,8 +136,6 @@ def curve_of(evaluations: dict[str, np.ndarray]) -> dict[str, list[float]]:
 
 
 @dataclass
-
-
 class Archive:
     """An earlier report's per-run numbers (its JSON), standing in for run directories that are gone."""
 
@@ -142,8 +161,6 @@ class Archive:
 
 
 @dataclass
-
-
 class Runs:
     """The runs a report counts: finished run directories, and the archived runs none of them replaces."""
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .gather import ALGOS, THESIS_TABLE5, WORLDS, TrainingSummary
+from .gather import ALGOS, Study, TrainingSummary
 
 
 def spread(values: list[float], digits: int = 1) -> str:
@@ -54,7 +54,8 @@ def greater(a: list[float], b: list[float]) -> bool | None:
     return difference > 0
 
 
-def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
+def verdict(study: Study, summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
+    """The thesis's claims, each decided by the runs or not (the table-5 claim only where the thesis has figures)."""
     by = groups(summaries)
     lines = []
     within = "within the spread over seeds"
@@ -85,7 +86,7 @@ def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseli
                            + (f", {within}" if higher is None else "")))
 
         per_world = []
-        for world in WORLDS[1:]:
+        for world in study.unseen:
             td3_w, ddpg_w = transfer_values("td3", preset, world), transfer_values("ddpg", preset, world)
             per_world.append((world, np.mean(td3_w), np.mean(ddpg_w), greater(td3_w, ddpg_w)))
         beats = (False if any(g is False for *_, g in per_world)
@@ -94,16 +95,16 @@ def verdict(summaries: list[TrainingSummary], transfers: dict[str, dict], baseli
                            "; ".join(f"{w} {t:.1f} against {d:.1f}" + (f", {within}" if g is None else "")
                                      for w, t, d, g in per_world)))
     for preset in ("thesis", "tuned"):
-        rewards = [transfer_mean("td3", preset, w) for w in WORLDS[1:]]
-        success = [transfer_mean("td3", preset, w, "success_rate") for w in WORLDS[1:]]
-        if None not in rewards:
-            thesis = [THESIS_TABLE5[(w, "td3")] for w in WORLDS[1:]]
+        rewards = [transfer_mean("td3", preset, w) for w in study.unseen]
+        success = [transfer_mean("td3", preset, w, "success_rate") for w in study.unseen]
+        if None not in rewards and all((w, "td3") in study.table5 for w in study.unseen):
+            thesis = [study.table5[(w, "td3")] for w in study.unseen]
             lines.append(claim(f"TD3 ({preset}) reaches the thesis's table 5 rewards in the unseen worlds",
                                all(r >= t for r, t in zip(rewards, thesis, strict=True)),
                                ", ".join(f"{r:.1f} vs {t}" for r, t in zip(rewards, thesis, strict=True))
                                + f"; success {', '.join(f'{100 * s:.0f}%' for s in success)}"))
-    scripted = [world_rows(baseline)[w]["average_reward"] for w in WORLDS[1:]]
-    best_td3 = [max((transfer_mean("td3", p, w) or -np.inf) for p in ("thesis", "tuned")) for w in WORLDS[1:]]
+    scripted = [world_rows(baseline)[w]["average_reward"] for w in study.unseen]
+    best_td3 = [max((transfer_mean("td3", p, w) or -np.inf) for p in ("thesis", "tuned")) for w in study.unseen]
     lines.append(claim("the best learned TD3 beats the hand-written controller in the unseen worlds",
                        all(t > s for t, s in zip(best_td3, scripted, strict=True)),
                        ", ".join(f"{t:.1f} vs {s:.1f}" for t, s in zip(best_td3, scripted, strict=True))))

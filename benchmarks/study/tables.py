@@ -9,28 +9,29 @@ from matplotlib.figure import Figure
 
 from primitives.tables import markdown_table
 
-from .gather import ALGOS, THESIS_TABLE4, THESIS_TABLE5, VARIANTS, WORLDS, TrainingSummary
+from .gather import ALGOS, Study, TrainingSummary
 from .stats import bootstrap_band, groups, spread, world_rows
 from .transfer import row_steps, row_success
 
 
-def shift_table(shifts: dict[str, dict[str, float] | None], shipped: list[str]) -> str:
+def shift_table(study: Study, shifts: dict[str, dict[str, float] | None], shipped: list[str]) -> str:
     """``shifts``: ``input_shift`` of each shipped run (None: no normaliser; missing: not known)."""
     rows, raw = [], []
     for name in shipped:
         if name not in shifts:
-            rows.append([name] + ["unknown: no run directory, nothing archived"] * len(WORLDS))
+            rows.append([name] + ["unknown: no run directory, nothing archived"] * len(study.worlds))
         elif shifts[name] is None:
             raw.append(name)
         else:
-            rows.append([name] + [f"{shifts[name][w]:.1f}" for w in WORLDS])
-    table = markdown_table(["Actor", *WORLDS], rows) if rows else "No shipped actor has an observation normaliser."
+            rows.append([name] + [f"{shifts[name][w]:.1f}" for w in study.worlds])
+    none = "No shipped actor has an observation normaliser."
+    table = markdown_table(["Actor", *study.worlds], rows) if rows else none
     return table + (f"\n\nWithout a normaliser (raw observations, as the thesis preset trains): {', '.join(raw)}."
                     if raw else "")
 
 
-def shipped_primitives(names: set[str], runs_folder: str) -> list[tuple[str, dict]]:
-    """``(ref, index entry)`` of every version in the project's ``exports/`` made from a run of these names.
+def shipped_primitives(study: Study, names: set[str], runs_folder: str) -> list[tuple[str, dict]]:
+    """``(ref, index entry)`` of every version of the study's primitive in ``exports/`` made from a run of these names.
 
     A run counts only from a folder named ``runs_folder`` (the report's ``--runs``): ``runs/skill/td3-tuned-s0``
     is not the study's ``runs/learning-curve/td3-tuned-s0``.
@@ -38,8 +39,8 @@ def shipped_primitives(names: set[str], runs_folder: str) -> list[tuple[str, dic
     from primitives.export import ArtifactStore
 
     store = ArtifactStore(Path(__file__).resolve().parents[2] / "exports")
-    return [(f"{name}@{version}", entry) for name, versions in store.index().items()
-            for version, entry in sorted(versions.items())
+    versions = store.index().get(study.primitive, {})
+    return [(f"{study.primitive}@{version}", entry) for version, entry in sorted(versions.items())
             if Path(entry["source_run"]).name in names and Path(entry["source_run"]).parent.name == runs_folder]
 
 
@@ -50,14 +51,14 @@ def shipped_table(shipped: list[tuple[str, dict]]) -> str:
     return markdown_table(["Version", "Run", "Algorithm", "Best step", "Evaluation reward", "Success", "sha256"], rows)
 
 
-def table4(summaries: list[TrainingSummary]) -> str:
+def table4(study: Study, summaries: list[TrainingSummary]) -> str:
     headers = ["Algorithm", "Preset", "Seeds", "Steps per run", "Max avg reward: thesis", "ours",
                "Max episode reward: thesis", "ours", "Best evaluation reward", "Steps to best model: thesis", "ours",
                "Final actor loss: thesis", "ours", "Final critic loss: thesis", "ours",
                "Training episodes that collided", "Runs that learnt to reach the goal"]
     rows = []
     for (algo, preset), runs in groups(summaries).items():
-        thesis = THESIS_TABLE4.get(algo, {})
+        thesis = study.table4.get(algo, {})
         steps = sorted({s.steps_done for s in runs})
         rows.append([
             algo.upper(), preset, str(len(runs)), ", ".join(f"{n // 1000}k" for n in steps),
@@ -73,22 +74,23 @@ def table4(summaries: list[TrainingSummary]) -> str:
     return markdown_table(headers, rows)
 
 
-def variant_notes(summaries: list[TrainingSummary]) -> str:
-    labels = sorted({s.preset for s in summaries} & VARIANTS.keys())
-    return "\n".join(f"- *{label}*: {VARIANTS[label]}." for label in labels) or "All runs use their preset unchanged."
+def variant_notes(study: Study, summaries: list[TrainingSummary]) -> str:
+    labels = sorted({s.preset for s in summaries} & study.variants.keys())
+    notes = "\n".join(f"- *{label}*: {study.variants[label]}." for label in labels)
+    return notes or "All runs use their preset unchanged."
 
 
-def table5(summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
+def table5(study: Study, summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
     headers = ["Environment", "Agent", "Seeds", "Average reward: thesis", "ours", "Success rate", "Collision rate",
                "Mean steps to goal"]
     rows = []
-    for world in WORLDS:
+    for world in study.worlds:
         for (algo, preset), runs in groups(summaries).items():
             per_run = [world_rows(transfers[s.name])[world] for s in runs]
             steps = [row_steps(r) for r in per_run if row_steps(r) is not None]
             rows.append([
                 world, f"{algo.upper()} {preset}", str(len(runs)),
-                str(THESIS_TABLE5.get((world, algo), "-")), spread([r["average_reward"] for r in per_run]),
+                str(study.table5.get((world, algo), "-")), spread([r["average_reward"] for r in per_run]),
                 f"{100 * np.mean([row_success(r) for r in per_run]):.0f}%",
                 f"{100 * np.mean([r['collision_rate'] for r in per_run]):.0f}%",
                 f"{np.mean(steps):.0f}" if steps else "-",
@@ -100,26 +102,27 @@ def table5(summaries: list[TrainingSummary], transfers: dict[str, dict], baselin
     return markdown_table(headers, rows)
 
 
-def summary_table(summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
+def summary_table(study: Study, summaries: list[TrainingSummary], transfers: dict[str, dict], baseline: dict) -> str:
     """Per world: the thesis's TD3 and DDPG beside our tuned ones and the scripted controller."""
     by = groups(summaries)
     headers = ["World", "TD3: thesis", "TD3 tuned: ours (success)", "DDPG: thesis", "DDPG tuned: ours (success)",
                "Scripted controller (success)"]
     rows = []
-    for world in WORLDS:
+    for world in study.worlds:
         row = [world]
         for algo in ("td3", "ddpg"):
             runs = by.get((algo, "tuned"), [])
             per_run = [world_rows(transfers[s.name])[world] for s in runs]
             success = f" ({100 * np.mean([row_success(r) for r in per_run]):.0f}%)" if per_run else ""
-            row += [str(THESIS_TABLE5.get((world, algo), "-")),
+            row += [str(study.table5.get((world, algo), "-")),
                     spread([r["average_reward"] for r in per_run]) + success]
         scripted = world_rows(baseline)[world]
         rows.append(row + [f"{scripted['average_reward']:.1f} ({100 * row_success(scripted):.0f}%)"])
     return markdown_table(headers, rows)
 
 
-def plot_curves(curves: dict[str, dict[str, list[float]]], summaries: list[TrainingSummary], path: Path) -> None:
+def plot_curves(study: Study, curves: dict[str, dict[str, list[float]]], summaries: list[TrainingSummary],
+                path: Path) -> None:
     """Per algorithm, each preset's mean curve over the seeds that have one (``curves``), with its band."""
     rng = np.random.default_rng(0)
     algos = sorted({s.algo for s in summaries}, key=ALGOS.index)
@@ -142,8 +145,8 @@ def plot_curves(curves: dict[str, dict[str, list[float]]], summaries: list[Train
             if len(drawn) > 1:
                 low, high = bootstrap_band(rewards, rng)
                 ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2)
-        if algo in THESIS_TABLE4:
-            best = THESIS_TABLE4[algo]["max_episode_reward"]
+        if "max_episode_reward" in study.table4.get(algo, {}):
+            best = study.table4[algo]["max_episode_reward"]
             ax.axhline(best, color="k", linestyle="--", linewidth=1, label=f"thesis's max episode reward ({best})")
         ax.axhline(160, color="grey", linestyle=":", linewidth=1, label="standing still (~160)")
         ax.set_title(f"{algo.upper()}: evaluation reward (10 episodes of 400 steps)")

@@ -78,7 +78,8 @@ def test_a_corrupt_archive_is_refused_with_what_was_expected(report, tmp_path):
 
 
 def test_an_archived_transfer_result_stands_only_for_the_same_simulator_and_settings(report):
-    key = report.transfer_key(episodes=50, best_step=85000, physics="abc")
+    worlds = report.Study.of("forward-to-goal").worlds
+    key = report.transfer_key(worlds, episodes=50, best_step=85000, physics="abc")
     assert report.still_valid(dict(key, rows=[]), key)
     assert not report.still_valid(dict(key, physics="other"), key)
     assert not report.still_valid(dict(key, best_step=90000), key)
@@ -91,3 +92,22 @@ def test_run_names_of_the_benchmark_and_of_the_cli_default_are_both_read(report)
     full = report.RUN_NAME.match("forward-to-goal-ppo-thesis-s12")
     assert (full["primitive"], full["algo"], full["preset"], full["seed"]) == ("forward-to-goal", "ppo", "thesis", "12")
     assert report.RUN_NAME.match("forward-to-goal-sac-tuned-s0") is None
+
+
+def test_the_study_takes_its_worlds_from_the_spec_and_the_thesis_figures_only_where_the_thesis_has_them(
+        report, archived):
+    from study.tables import table4, table5
+
+    study = report.Study.of("forward-to-goal")
+    assert study.worlds == ("training", "dynamic-goal", "boundary-free", "continuous-path")
+    assert study.stem == "forward_to_goal" and study.table5[("dynamic-goal", "td3")] == 241.38
+    without = report.Study("forward-to-goal", study.worlds)  # as for a primitive the thesis never trained
+    summaries = list(archived.summaries.values())
+    assert "165.26" in table4(study, summaries) and "165.26" not in table4(without, summaries)
+    rows = [{"world": w, "average_reward": 200.0, "reward_std": 1.0, "arrive_rate": 1.0, "collision_rate": 0.0,
+             "mean_steps_to_arrive": 150.0} for w in study.worlds]
+    transfers, baseline = {"ddpg-thesis-s3": {"rows": rows}}, {"rows": rows}
+    assert "217.58" in table5(study, summaries, transfers, baseline)
+    assert "217.58" not in table5(without, summaries, transfers, baseline)
+    with pytest.raises(ValueError, match="unknown primitive 'no-such-skill'"):
+        report.Study.of("no-such-skill")
