@@ -72,6 +72,12 @@ Evidence, run by run: ``benchmarks/results/forward_to_goal_skill.md``.
 TUNED_DDPG = TUNED_TD3.replace(policy_delay=1, n_critics=1, policy_noise=0.0)
 """Our DDPG: the tuned TD3 values with DDPG's three settings."""
 
+TUNED_PPO = PPO_PRESETS["tuned"].replace(
+    total_steps=400_000, encoder="goal-bearing", hidden_dims=(64, 64), critic_hidden_dims=(256, 256)
+)
+"""Our PPO, on ``TUNED_SETUP`` like the tuned TD3: its ``goal-bearing`` encoder and 64x64 actor, a 256x256
+critic on the 414 values, and 400k env steps (an on-policy learner sees each step once)."""
+
 TUNED_SETUP = TrainingSetup("varied", {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1})
 """The tuned presets train on the ``varied`` world distribution (goals 1-10 m, walls near, far or
 absent, lidar noise and dropout, wheel grip) with ``ArriveObjective``, its control cost and a yaw-rate
@@ -80,7 +86,7 @@ over 0.09 rad/s); the thesis presets keep the training world and equations 1-5."
 
 PRESETS = {
     "thesis": {"td3": THESIS_TD3, "ddpg": THESIS_DDPG, "ppo": PPO_PRESETS["thesis"]},
-    "tuned": {"td3": TUNED_TD3, "ddpg": TUNED_DDPG, "ppo": PPO_PRESETS["tuned"]},
+    "tuned": {"td3": TUNED_TD3, "ddpg": TUNED_DDPG, "ppo": TUNED_PPO},
 }
 """Preset name -> algorithm -> hyperparameters."""
 
