@@ -6,11 +6,13 @@ guard off) and in held-out variations of them (``HELD_OUT``: corridors, walls, g
 outside the training distribution), beside the scripted controller. It reports, per seed and as
 worst and mean over seeds: arrive rate, collision rate, goals reached (dynamic goal) and the
 thesis's reward (equations 1-5); per run: env steps and wall-clock minutes (from the run
-directory's timestamps). The first group is the shipped preset, the others are its ablations.
+directory's timestamps). The first group is the shipped preset, the others are its ablations;
+``--full N`` measures the first N groups in full (``--episodes`` per world and the held-out cases), the
+rest in the four worlds only (``--side-episodes``).
 
     .venv/bin/python benchmarks/skill_report.py --group tuned='runs/skill/td3-tuned-s*' \\
         [--group no-scripted-warmup='runs/skill/td3-random-warmup-s*' ...] [--episodes 50]
-        [--side-episodes 20] [--jobs 2] [--out benchmarks/results]
+        [--side-episodes 20] [--full 1] [--jobs 2] [--out benchmarks/results]
 
 Writes ``OUT/forward_to_goal_skill.json`` (every figure) and ``OUT/forward_to_goal_skill.md`` (the
 tables) and prints the tables.
@@ -48,8 +50,11 @@ HELD_OUT = {
     "low grip (0.45x)": ("boundary-free", {"wheel_friction": 0.45, "goal_distance": [2.0, 8.0]}),
     "noisy lidar (5 cm, 10% dropout)": ("continuous-path", {"lidar_noise_std": 0.05, "lidar_dropout": 0.1,
                                                              "goal_distance": [2.0, 8.0]}),
+    "goal 12 m, no front wall": ("continuous-path", {"goal_distance": 12.0}),
+    "wall 3 m ahead, goal 6 m behind it": ("continuous-path", {"goal_distance": 6.0, "front_wall": 3.0}),
 }
-"""Worlds outside the training distribution (``envs.world_distribution.VARIED``)."""
+"""Worlds outside the training distribution (``envs.world_distribution.VARIED``), and a goal behind a wall:
+there no episode can arrive, and the skill is not to crash (its collision rate is the measure)."""
 
 
 class TorchPolicy:
@@ -130,23 +135,23 @@ def cases() -> dict[str, tuple[str, dict]]:
 
 
 def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, jobs: int,
-           cache: Path | None = None) -> list[dict]:
-    """Every (run, case) result; the other groups (ablations) only in the four worlds.
+           cache: Path | None = None, full: int = 1) -> list[dict]:
+    """Every (run, case) result; the groups after the first ``full`` (ablations) only in the four worlds.
 
-    The first group and the scripted controller get ``episodes`` per world, held-out cases and
-    ablations ``side_episodes``. With ``cache`` (a JSON file), results of the same run, case and
+    The first ``full`` groups and the scripted controller get ``episodes`` per world, held-out cases
+    and ablations ``side_episodes``. With ``cache`` (a JSON file), results of the same run, case and
     episode count are read from it instead of run again, and new ones are added to it.
     """
-    first = next(iter(groups))
+    measured = {*list(groups)[:full], "scripted"}
 
     def count(name: str, label: str) -> int:
-        return episodes if (label in WORLDS and name in (first, "scripted")) else side_episodes
+        return episodes if (label in WORLDS and name in measured) else side_episodes
 
     work = [(None, label, world, var, count("scripted", label)) for label, (world, var) in cases().items()]
     for name, runs in groups.items():
         for run in runs:
             for label, (world, var) in cases().items():
-                if label in WORLDS or name == first:
+                if label in WORLDS or name in measured:
                     work.append((str(run), label, world, var, count(name, label)))
     stored = json.loads(cache.read_text()) if cache is not None and cache.is_file() else {}
     todo = [job for job in work if _cache_key(job) not in stored]
@@ -178,11 +183,10 @@ def _cell(rows: list[dict], dynamic: bool) -> str:
             f"(worst {max(crash):.0f}%) / {np.mean(reward):.1f} (worst {min(reward):.1f})")
 
 
-def tables(results: list[dict], groups: dict[str, list[Path]], costs: dict[str, dict]) -> str:
+def tables(results: list[dict], groups: dict[str, list[Path]], costs: dict[str, dict], full: int = 1) -> str:
     by_run: dict[str, list[dict]] = {}
     for r in results:
         by_run.setdefault(r["run"], []).append(r)
-    first = next(iter(groups))
     lines = []
     headers = ["World", "Scripted controller", *[f"{name} ({len(runs)} seeds)" for name, runs in groups.items()],
                "Thesis TD3 (table 5)"]
@@ -201,15 +205,17 @@ def tables(results: list[dict], groups: dict[str, list[Path]], costs: dict[str, 
               "(equations 1-5), mean over seeds with the worst seed in brackets.", "",
               markdown_table(headers, rows), ""]
 
-    seed_rows = []
-    for run in groups[first]:
-        cost = costs[str(run)]
-        cells = [_cell([r for r in by_run[str(run)] if r["case"] == label], label == "dynamic-goal")
-                 for label in cases() if any(r["case"] == label for r in by_run[str(run)])]
-        seed_rows.append([run.name, str(cost["env_steps"]), f"{cost['minutes']:.1f}", str(cost["best_step"]), *cells])
-    labels = [label for label in cases() if any(r["case"] == label for r in by_run[str(groups[first][0])])]
-    lines += [f"## {first}: each seed", "",
-              markdown_table(["Run", "Env steps", "Minutes", "Best at step", *labels], seed_rows), ""]
+    for name in list(groups)[:full]:
+        seed_rows = []
+        for run in groups[name]:
+            cost = costs[str(run)]
+            cells = [_cell([r for r in by_run[str(run)] if r["case"] == label], label == "dynamic-goal")
+                     for label in cases() if any(r["case"] == label for r in by_run[str(run)])]
+            seed_rows.append([run.name, str(cost["env_steps"]), f"{cost['minutes']:.1f}", str(cost["best_step"]),
+                              *cells])
+        labels = [label for label in cases() if any(r["case"] == label for r in by_run[str(groups[name][0])])]
+        lines += [f"## {name}: each seed", "",
+                  markdown_table(["Run", "Env steps", "Minutes", "Best at step", *labels], seed_rows), ""]
     return "\n".join(lines)
 
 
@@ -218,8 +224,9 @@ def main() -> None:
     parser.add_argument("--group", action="append", required=True, metavar="NAME=GLOB")
     parser.add_argument("--variant", action="append", default=[], metavar="NAME=GLOB",
                         help="runs shown only by their training evaluations (earlier versions of the recipe)")
-    parser.add_argument("--episodes", type=int, default=50, help="episodes per world, first group and scripted")
+    parser.add_argument("--episodes", type=int, default=50, help="episodes per world, the --full groups and scripted")
     parser.add_argument("--side-episodes", type=int, default=20, help="episodes per held-out case and ablation")
+    parser.add_argument("--full", type=int, default=1, help="groups measured in full: the first N (default 1)")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
     parser.add_argument("--cache", type=Path, default=Path("runs/skill_report_cache.json"),
@@ -234,11 +241,11 @@ def main() -> None:
         if not groups[name]:
             raise SystemExit(f"group {name!r}: no finished run matches {pattern!r}")
     costs = {str(run): run_cost(run) for runs in groups.values() for run in runs}
-    results = gather(groups, args.episodes, args.side_episodes, args.jobs, args.cache)
+    results = gather(groups, args.episodes, args.side_episodes, args.jobs, args.cache, args.full)
     variants = {name: sorted(Path(p) for p in glob.glob(pattern))
                 for name, _, pattern in (v.partition("=") for v in args.variant)}
-    text = tables(results, groups, costs) + "\n## Learning, run by run (training evaluations)\n\n" + progression(
-        {**groups, **variants}) + "\n"
+    text = (tables(results, groups, costs, args.full) + "\n## Learning, run by run (training evaluations)\n\n"
+            + progression({**groups, **variants}) + "\n")
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write_json(args.out / "forward_to_goal_skill.json", {
         "episodes": args.episodes, "side_episodes": args.side_episodes,
@@ -247,10 +254,11 @@ def main() -> None:
         "results": results})
     atomic_write_text(args.out / "forward_to_goal_skill.md", (
         "# Forward-to-goal as a skill: arrive and stop, every world, every seed\n\n"
-        f"{args.episodes} episodes of 400 steps per world and run for the first group and the scripted controller, "
-        f"{args.side_episodes} per held-out case and per world for the other groups; seeds 0 and up, safety guard off. "
-        "Made by `.venv/bin/python benchmarks/skill_report.py "
-        + " ".join([*(f"--group '{g}'" for g in args.group), *(f"--variant '{v}'" for v in args.variant)])
+        f"{args.episodes} episodes of 400 steps per world and run for the first {args.full} group(s) and the scripted "
+        f"controller, {args.side_episodes} per held-out case and per world for the other groups; seeds 0 and up, "
+        "safety guard off. Made by `.venv/bin/python benchmarks/skill_report.py "
+        + " ".join([*(f"--group '{g}'" for g in args.group), *(f"--variant '{v}'" for v in args.variant),
+                    f"--full {args.full}", f"--episodes {args.episodes}", f"--side-episodes {args.side_episodes}"])
         + "`.\n\n" + text))
     print(text)
 

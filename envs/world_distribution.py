@@ -13,7 +13,7 @@ reset; an absent wall is parked far outside the lidar's range. Every draw comes 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -83,6 +83,10 @@ class WorldDistribution:
     """probability that a front wall stands past the goal"""
     front_gap: Range = (0.6, 4.0)
     """metres from the goal to the front wall's face, when it stands"""
+    blocked: float = 0.0
+    """probability that the front wall stands between the start and the goal instead, ``front_gap`` short
+    of the goal but at least ``BLOCK_MIN`` ahead of the start: the goal cannot be reached, and the skill is
+    to stop before the wall"""
     start_lateral: Range = (-0.4, 0.4)
     """metres the start sits beside the corridor's axis"""
     yaw_jitter: float = 0.45
@@ -97,6 +101,8 @@ class WorldDistribution:
 
     CLEARANCE = 0.35
     """metres kept between the side walls and the start or the goal (the car is 0.46 x 0.32 m)"""
+    BLOCK_MIN = 1.0
+    """metres from the start to the nearest face of a front wall that blocks the goal"""
 
     def __post_init__(self) -> None:
         owner = f"world distribution {self.name!r}"
@@ -108,7 +114,7 @@ class WorldDistribution:
         _check_range(owner, "lidar_noise_std", self.lidar_noise_std, 0.0)
         _check_range(owner, "lidar_dropout", self.lidar_dropout, 0.0, 1.0)
         _check_range(owner, "wheel_friction", self.wheel_friction, 0.05)
-        for name in ("side_walls", "back_wall", "front_wall"):
+        for name in ("side_walls", "back_wall", "front_wall", "blocked"):
             _check_probability(owner, name, getattr(self, name))
         if not (math.isfinite(self.yaw_jitter) and 0.0 <= self.yaw_jitter < math.pi / 2):
             raise ValueError(f"{owner}: yaw_jitter must be in [0, pi/2) radians, got {self.yaw_jitter}")
@@ -128,7 +134,7 @@ class WorldDistribution:
 
     def sample(self, rng: np.random.Generator) -> EpisodeLayout:
         """One episode's layout, drawn from ``rng`` (always the same number of draws, in the same order)."""
-        u = rng.uniform(size=13)  # 12 are used; the 13th is drawn so that every trained run's stream stays as it was
+        u = rng.uniform(size=13)  # the 13th, ``blocked``'s, came last so that earlier runs' streams stay as they were
 
         def pick(r: Range, v: float) -> float:
             return r[0] + (r[1] - r[0]) * float(v)
@@ -143,6 +149,8 @@ class WorldDistribution:
         ahead = pick(self.goal_distance, u[6])
         goal = (goal_x, ahead)
         front_wall = ahead + pick(self.front_gap, u[7]) if front else None
+        if u[12] < self.blocked:
+            front_wall = max(self.BLOCK_MIN, ahead - pick(self.front_gap, u[7]))
         heading = math.atan2(ahead, goal_x)
         yaw = heading + (2.0 * float(u[8]) - 1.0) * self.yaw_jitter
         return EpisodeLayout(
@@ -201,7 +209,13 @@ VARIED = WorldDistribution(
     "lidar noise and dropout, wheel grip 0.6-1.4x: forward-to-goal's training distribution.",
 )
 
-WORLD_DISTRIBUTIONS: dict[str, WorldDistribution] = {VARIED.name: VARIED}
+VARIED_BLOCKED = replace(
+    VARIED, name="varied-blocked", blocked=0.15,
+    description=VARIED.description + " In 15% of the episodes a wall stands between the start and the goal "
+    "(at least 1 m ahead): there the skill is to stop before it.",
+)
+
+WORLD_DISTRIBUTIONS: dict[str, WorldDistribution] = {d.name: d for d in (VARIED, VARIED_BLOCKED)}
 """Every world distribution by name."""
 
 

@@ -81,6 +81,8 @@ class PrimitiveSpec:
             learned version must beat and the warm-up policy of ``warmup="scripted"``; None if none.
         measure: builds the objective (``envs.Objective``) that scores this primitive's steps of a
             composed task, whatever reward its version trained on; None: the task env's own.
+        extra_worlds: more worlds (or world distributions) it may train in (``train --world``), beyond
+            its training, preset and transfer worlds.
     """
 
     name: str
@@ -106,6 +108,7 @@ class PrimitiveSpec:
     training: Mapping[str, TrainingSetup] = field(default_factory=dict)
     baseline: Callable[[], Any] | None = None
     measure: Callable[[], Any] | None = None
+    extra_worlds: tuple[str, ...] = ()
 
     def run_setup(
         self,
@@ -122,7 +125,7 @@ class PrimitiveSpec:
         setup = self.training.get(preset, TrainingSetup(self.train_world))
         world = world or setup.world
         known = list(dict.fromkeys([self.train_world, *(t.world for t in self.training.values()),
-                                    *self.transfer_worlds]))
+                                    *self.transfer_worlds, *self.extra_worlds]))
         if world not in known:
             raise ValueError(f"primitive {self.name!r} has no world {world!r}; expected one of {', '.join(known)}")
         steps = self.max_episode_steps if max_episode_steps is None else int(max_episode_steps)

@@ -86,7 +86,8 @@ class ArriveObjective(Objective):
     | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / ``yaw_rate_scale``, clipped    | [-1, 1]      |
     | ``reward_effort``           | new      | -w (throttle^2 + steering^2 / 4), w ``effort_weight`` | [-1.25 w, 0] |
     | ``reward_arrival``          | new      | b (1 - d / r)^p at rest within r, else 0           | [0, b]       |
-    | reward                      | (5)      | sum of the six / 5                                 |              |
+    | ``reward_crash``            | new      | -``collision_penalty`` on the step of a collision  | [-c, 0]      |
+    | reward                      | (5)      | sum of the seven / 5                               |              |
 
     "At rest" is speed <= ``REST_SPEED``; b is ``arrival_bonus``, p ``arrival_precision``.
 
@@ -110,6 +111,9 @@ class ArriveObjective(Objective):
       little for the last decimetres of a long approach).
     - effort: a control cost, so that a car at rest holds still instead of dithering between full
       throttle forward and back.
+    - crash (off by default): with equation 1 alone a collision costs 0.4 on its one step, about what
+      driving at full speed earns over it, so where a wall blocks the goal driving into it scores as
+      well as stopping before it; a penalty makes the collision cost more than the episode's rest.
     """
 
     terminate_on_collision: bool = True
@@ -119,9 +123,10 @@ class ArriveObjective(Objective):
     effort_weight: float = 0.0
     yaw_rate_scale: float = 1.0
     goal_radius: float = 0.5
+    collision_penalty: float = 0.0
 
     def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
-        """The six components and their sum / 5 for one step."""
+        """The seven components and their sum / 5 for one step."""
         collision = -1.0 if s.collided else 1.0
         dx, dy = float(s.goal[0] - s.position[0]), float(s.goal[1] - s.position[1])
         distance = math.hypot(dx, dy)
@@ -144,8 +149,9 @@ class ArriveObjective(Objective):
             "angular_velocity": angular,
             "effort": effort,
             "arrival": arrival,
+            "crash": -self.collision_penalty if s.collided else 0.0,
         }
-        return (collision + closeness + linear + angular + effort + arrival) / 5.0, components
+        return sum(components.values()) / 5.0, components
 
     def terminated(self, s: Situation) -> bool:
         """A collision ends the episode (by default)."""

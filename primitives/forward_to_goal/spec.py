@@ -45,6 +45,7 @@ SPEC = register_primitive(
         training=TRAINING,
         baseline=GoalSeekingController,
         measure=ForwardToGoalObjective,
+        extra_worlds=("varied-blocked",),
         sensor=LIDAR_SENSOR,
     )
 )

@@ -86,3 +86,30 @@ def test_unknown_world_names_list_every_world_and_distribution():
         make_env("training", wheel_friction=0.0)
     with pytest.raises(ValueError, match="lidar_noise_std"):
         make_env("training", lidar_noise_std=float("nan"))
+
+
+def test_a_blocked_episode_puts_the_front_wall_between_start_and_goal_and_changes_nothing_else():
+    from envs.world_distribution import VARIED_BLOCKED
+
+    blocked = 0
+    for seed in range(400):
+        open_layout = VARIED.sample(np.random.default_rng(seed))
+        layout = VARIED_BLOCKED.sample(np.random.default_rng(seed))
+        if layout.front_wall is not None and layout.front_wall < layout.goal[1]:
+            blocked += 1
+            assert layout.front_wall >= VARIED_BLOCKED.BLOCK_MIN
+        else:
+            assert layout == open_layout  # the same draws: only the wall moves
+        assert (layout.start, layout.goal, layout.wheel_friction) == (
+            open_layout.start, open_layout.goal, open_layout.wheel_friction)
+    assert 0.10 < blocked / 400 < 0.20  # blocked = 0.15, less the 1 m goals a wall cannot stand before
+    with pytest.raises(ValueError, match="blocked must be a probability"):
+        WorldDistribution("bad", "", blocked=1.5)
+
+
+def test_forward_to_goal_trains_in_the_blocked_distribution_only_when_asked():
+    spec = primitives.get_spec("forward-to-goal")
+    assert spec.run_setup("tuned")[0] == "varied"
+    assert spec.run_setup("tuned", "varied-blocked")[0] == "varied-blocked"
+    with pytest.raises(ValueError, match="has no world 'varied-closed'; expected one of .*varied-blocked"):
+        spec.run_setup("tuned", "varied-closed")

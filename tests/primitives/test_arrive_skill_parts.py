@@ -39,6 +39,25 @@ def test_the_arrive_reward_is_highest_at_rest_on_the_goal_and_flying_past_it_pay
     assert 0.0 < off_centre["arrival"] < parts["arrival"]
 
 
+def test_a_collision_penalty_charges_only_the_step_of_a_collision():
+    from dataclasses import replace
+
+    plain, charged = ArriveObjective(), ArriveObjective(collision_penalty=25.0)
+    driving = _situation(position=(0.0, 1.0), velocity=(0.0, 1.0))
+    assert charged.reward(driving) == plain.reward(driving)  # no collision: the same reward and components
+    crash = replace(driving, collided=True)
+    (r_plain, _), (r_charged, parts) = plain.reward(crash), charged.reward(crash)
+    assert parts["crash"] == -25.0 and r_charged == pytest.approx(r_plain - 5.0)
+    env = make_env("training", reward="arrive", collision_penalty=25.0)
+    env.reset(seed=0)
+    for _ in range(400):  # full throttle into the front wall
+        _, reward, terminated, _, info = env.step(np.array([1.0, 0.0]))
+        if terminated:
+            break
+    env.close()
+    assert info["collided"] and info["reward_crash"] == -25.0 and reward < -4.0
+
+
 def test_the_arrive_envs_goal_feature_turns_negative_past_the_goal():
     env = gym.wrappers.TimeLimit(make_env("boundary-free", reward="arrive", goal_distance=1.0), 400)
     obs, _ = env.reset(seed=0)
