@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import argparse
 import glob
+import hashlib
+import inspect
 import json
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -165,8 +167,14 @@ def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, job
 
 def _cache_key(job: tuple) -> str:
     run_dir, label, world, variations, episodes = job
-    when = (Path(run_dir) / "status.json").stat().st_mtime if run_dir else 0.0  # a retrained run is new
+    # a retrained run is new, and so is a changed scripted controller
+    when = (Path(run_dir) / "status.json").stat().st_mtime if run_dir else _scripted_fingerprint()
     return json.dumps([run_dir or "scripted", label, world, variations, episodes, when], sort_keys=True)
+
+
+def _scripted_fingerprint() -> str:
+    source = inspect.getsource(get_spec("forward-to-goal").baseline)
+    return hashlib.sha256(source.encode()).hexdigest()[:16]
 
 
 def _cell(rows: list[dict], dynamic: bool) -> str:

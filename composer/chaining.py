@@ -49,7 +49,7 @@ class HandOff:
     high: float
 
     def describe(self) -> str:
-        """One line, e.g. ``"step 2 'leg-2': goal_bearing <= 0.35 (initiation) fails: 1.40..1.75"``."""
+        """One line, e.g. ``"step 2 'leg-2': goal_bearing <= 0.8 (initiation) fails: 1.40..1.75"``."""
         c = self.condition
         return (
             f"step {self.step + 1} {self.step_name!r}: {c.quantity} {c.op} {c.value:g} ({self.source}) "

@@ -58,6 +58,9 @@ class DiffDriveEnv(gym.Env):
     Ray ``i`` of 100 points at ``-135° + i * 270°/99`` from the car's nose (ray 0 on the right). With
     no goal the car faces +y, so its nose is the task frame's +y axis at the nominal start.
 
+    The rays start 0.25 m out: a wall nearer than that is not seen (every ray through it reads "no
+    hit"), so a controller has to stop before it gets there.
+
     ## Rewards
     From the objective; ``info`` carries every named component (``reward_<name>``).
 
@@ -101,7 +104,8 @@ class DiffDriveEnv(gym.Env):
 
     ## Version History
     - v1, later additions that leave every v1 trajectory unchanged: ``info["speed"]``, the
-      ``wheel_friction`` argument (drawn after the other reset draws) and world distributions.
+      ``wheel_friction`` argument (drawn after the other reset draws), world distributions and
+      ``Situation.clearance_ahead`` (one exact ray along the nose, for objectives; not observed).
     - v1: an episode depends only on its reset seed and actions: v0 let the contact pairs of earlier
       episodes reorder the solver's work, so a used env and a fresh one drifted apart after the first
       step (and a resumed training run from an uninterrupted one). Trajectories differ from v0's.
@@ -287,6 +291,7 @@ class DiffDriveEnv(gym.Env):
             collided=collided,
             goal_reached=planar <= self.goal_radius,
             action=np.zeros(2) if action is None else action,
+            clearance_ahead=self.lidar.clearance_ahead(),
         )
         obs = np.empty(OBS_SIZE, dtype=np.float32)
         obs[0:3] = position

@@ -15,6 +15,8 @@ MIN_RANGE = 0.25
 """m: nearer hits are not seen (the rays start this far out)."""
 MAX_RANGE = 8.0
 """m: the rays' length; a ray that hits nothing reports this."""
+CLEARANCE_RAY_START = 0.1
+"""m: where ``Lidar.clearance_ahead``'s ray starts (from the lidar itself it can hit the resting car's chassis)."""
 SENSOR = {"beams": NUM_RAYS, "field_of_view_deg": FIELD_OF_VIEW_DEG, "min_range_m": MIN_RANGE, "max_range_m": MAX_RANGE}
 """The lidar as a primitive's manifest describes it."""
 
@@ -77,6 +79,19 @@ class Lidar:
         rotation = np.asarray(self._matrix(orn)).reshape(3, 3)
         local = self._starts + fraction[:, None] * self._spans
         return fraction, local @ rotation.T + origin
+
+    def clearance_ahead(self) -> float:
+        """Metres from the lidar straight along the nose to the nearest hit (``max_range`` if none).
+
+        Exact: no noise, no dropout and almost no blind zone (the ray starts ``CLEARANCE_RAY_START``
+        out, clear of the car's own shapes, where the sensor's start ``min_range`` out). It is what the
+        simulator knows, for an objective to score by; the observation's rays stay the sensor's.
+        """
+        hit = self._ray_test_batch(
+            [[CLEARANCE_RAY_START, 0.0, 0.0]], [[self.max_range, 0.0, 0.0]], parentObjectUniqueId=self._body,
+            parentLinkIndex=self._link,
+        )[0]
+        return CLEARANCE_RAY_START + (self.max_range - CLEARANCE_RAY_START) * float(hit[2])
 
     def _corrupt(self, fraction: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         span = self.max_range - self.min_range

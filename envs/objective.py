@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
@@ -23,6 +24,8 @@ class Situation:
         collided: the car touched or penetrated a wall during the step.
         goal_reached: the base is within the goal radius of the goal.
         action: (2,) the [throttle, steering] applied during the step, after clipping (zeros at reset).
+        clearance_ahead: metres from the lidar straight along the nose to the nearest wall, exact (the
+            lidar's blind zone and noise do not apply; not in the observation). Infinite when unknown.
     """
 
     position: np.ndarray
@@ -35,6 +38,7 @@ class Situation:
     collided: bool
     goal_reached: bool
     action: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    clearance_ahead: float = math.inf
 
 
 class Objective(ABC):

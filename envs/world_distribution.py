@@ -215,7 +215,13 @@ VARIED_BLOCKED = replace(
     "(at least 1 m ahead): there the skill is to stop before it.",
 )
 
-WORLD_DISTRIBUTIONS: dict[str, WorldDistribution] = {d.name: d for d in (VARIED, VARIED_BLOCKED)}
+VARIED_BLOCKED_35 = replace(
+    VARIED_BLOCKED, name="varied-blocked-35", blocked=0.35,
+    description=VARIED.description + " In 35% of the episodes a wall stands between the start and the goal "
+    "(at least 1 m ahead): there the skill is to stop before it.",
+)
+
+WORLD_DISTRIBUTIONS: dict[str, WorldDistribution] = {d.name: d for d in (VARIED, VARIED_BLOCKED, VARIED_BLOCKED_35)}
 """Every world distribution by name."""
 
 

@@ -1,7 +1,7 @@
 """The forward-to-goal primitive: drive along +y to a goal ahead (the thesis's primitive)."""
 
 from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env, register_gym_ids
-from primitives.forward_to_goal.features import GoalBearingEncoder, GoalFrameEncoder
+from primitives.forward_to_goal.features import GoalBearingEncoder, GoalFrameEncoder, SteadyGoalBearingEncoder
 from primitives.forward_to_goal.objective import ForwardToGoalObjective
 from primitives.forward_to_goal.spec import SPEC
 from primitives.learners.encoders import register_encoder
@@ -9,6 +9,7 @@ from primitives.learners.encoders import register_encoder
 register_gym_ids()
 register_encoder("goal-frame", GoalFrameEncoder)
 register_encoder("goal-bearing", GoalBearingEncoder)
+register_encoder("goal-bearing-steady", SteadyGoalBearingEncoder)
 
 __all__ = [
     "GYM_IDS",
@@ -17,6 +18,7 @@ __all__ = [
     "ForwardToGoalObjective",
     "GoalBearingEncoder",
     "GoalFrameEncoder",
+    "SteadyGoalBearingEncoder",
     "make_env",
     "register_gym_ids",
 ]

@@ -25,8 +25,11 @@ class GoalSeekingController:
 
     - steering = ``k_heading`` x (bearing of the goal from the nose) + ``k_wall`` x (left clearance
       - right clearance, when a side wall is nearer than ``wall_margin``);
-    - throttle = ``cruise`` until ``slow_radius`` from the goal, then proportional to the distance,
-      cut to zero when the front clearance falls below ``front_stop``.
+    - throttle = ``cruise`` until ``slow_radius`` from the goal, then proportional to the distance;
+      full brake (-1) while moving forward with the front clearance under ``front_stop`` +
+      ``brake_time`` x speed, and zero once at rest there. The lidar sees nothing nearer than its
+      rays' start (0.25 m): a car that coasts into that blind zone reads open space and drives on
+      into the wall, so it must stop before it.
     """
 
     k_heading: float = 2.0
@@ -35,6 +38,7 @@ class GoalSeekingController:
     cruise: float = 1.0
     slow_radius: float = 1.0
     front_stop: float = 0.5
+    brake_time: float = 0.3
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """Actions ``(..., 2)`` for observations ``(..., 414)``."""
@@ -60,6 +64,8 @@ class GoalSeekingController:
         steering = np.clip(self.k_heading * bearing + self.k_wall * wall, -1.0, 1.0)
 
         throttle = self.cruise if distance > self.slow_radius else self.cruise * distance / self.slow_radius
-        if front < self.front_stop:
-            throttle = 0.0
+        vx, vy = obs[OBS_LAYOUT["linear_velocity"]][:2]
+        speed = np.cos(heading) * vx + np.sin(heading) * vy  # along the nose
+        if front < self.front_stop + self.brake_time * max(speed, 0.0):
+            throttle = -1.0 if speed > 0.05 else min(throttle, 0.0)
         return np.array([throttle, steering])

@@ -35,29 +35,31 @@ def make_env(
     arrival_precision: float = 1.0,
     effort_weight: float = 0.0,
     yaw_rate_scale: float = 1.0,
+    tilt_rate_scale: float = 0.0,
     collision_penalty: float = 0.0,
+    stop_clearance: float = 0.0,
     **env_kwargs,
 ) -> DiffDriveEnv:
     """A ``DiffDriveEnv`` in ``world`` (a name, ``World`` or ``WorldDistribution``), no time limit.
 
     ``reward`` picks the objective: ``"thesis"`` (equations 1-5, ``ForwardToGoalObjective``) or
     ``"arrive"`` (``ArriveObjective``, the tuned preset's, with its ``arrival_bonus``,
-    ``arrival_precision``, ``effort_weight``, ``yaw_rate_scale`` and ``collision_penalty``; it never ends an
-    episode at the goal).
+    ``arrival_precision``, ``effort_weight``, ``yaw_rate_scale``, ``tilt_rate_scale``,
+    ``collision_penalty`` and ``stop_clearance``; it never ends an episode at the goal).
     """
     known = [name for name in inspect.signature(DiffDriveEnv).parameters if name not in ("world", "objective")]
     unknown = sorted(set(env_kwargs) - set(known))
     if unknown:
-        own = ["terminate_on_collision", "terminate_on_goal", "angular_threshold", "reward", "arrival_bonus",
-               "arrival_precision", "effort_weight", "yaw_rate_scale", "collision_penalty"]
+        own = [name for name in inspect.signature(make_env).parameters if name not in ("world", "env_kwargs")]
         raise ValueError(f"unknown env argument(s) {unknown}; known: {', '.join(own + known)}")
     if reward == "thesis":
         objective = ForwardToGoalObjective(terminate_on_collision, terminate_on_goal, angular_threshold)
     elif reward == "arrive":
         objective = ArriveObjective(
             terminate_on_collision, arrival_bonus, arrival_precision, effort_weight=effort_weight,
-            yaw_rate_scale=yaw_rate_scale, goal_radius=env_kwargs.get("goal_radius", 0.5),
-            collision_penalty=collision_penalty,
+            yaw_rate_scale=yaw_rate_scale, tilt_rate_scale=tilt_rate_scale,
+            goal_radius=env_kwargs.get("goal_radius", 0.5), collision_penalty=collision_penalty,
+            stop_clearance=stop_clearance,
         )
     else:
         raise ValueError(f"unknown forward-to-goal reward {reward!r}; expected one of {', '.join(REWARDS)}")

@@ -21,6 +21,16 @@ scale at 1 m and at 10 m, where the body-frame offset of a 1-degree error is 2 c
 The goal sits at task-frame ``(0, y + sqrt(d^2 - x^2))``: ahead along +y, as the primitive's
 initiation condition promises, or behind when the observation's distance is signed and negative
 (``ArriveObjective``'s goal feature; with the thesis's unsigned distance the goal is always ahead).
+``goal-bearing-steady`` (``SteadyGoalBearingEncoder``) is ``goal-bearing`` without the velocity across
+the nose and the yaw rate (outputs 4 and 5): the chassis rocks on its suspension at speed, and those
+two values jump from step to step by more than the car's own turning does (a trained ``goal-bearing``
+actor's steering moves 5 per m/s of sideways velocity, so the rocking becomes steering jitter).
+
+Each encoder defines its left-right mirror (``mirror()``: the features of the world reflected across the
+corridor's axis, for ``Actor(symmetric=True)``): the sideways values change sign, the lidar's rays
+swap ends (ray i points at the angle ray 99 - i points at, mirrored), and of the actions the steering
+changes sign (``action_mirror``).
+
 Only multiplications, additions and a square root: the exported ONNX graph stays simple.
 """
 
@@ -35,8 +45,20 @@ OUT_DIM = 6 + NUM_RAYS
 BEARING_OUT_DIM = OUT_DIM + 2
 
 
+def _mirror(out_dim: int, odd: tuple[int, ...], lidar_start: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """The reflection of ``out_dim`` features: ``odd`` ones flip, the lidar block (from ``lidar_start``) reverses."""
+    index = torch.arange(out_dim)
+    index[lidar_start:] = torch.arange(out_dim - 1, lidar_start - 1, -1)
+    sign = torch.ones(out_dim)
+    sign[list(odd)] = -1.0
+    return index, sign
+
+
 class GoalFrameEncoder(nn.Module):
     """``(batch, 414) -> (batch, 106)``: goal, velocity and lidar ranges in the car's frame (table above)."""
+
+    action_mirror = (1.0, -1.0)
+    """throttle kept, steering turned round by the left-right mirror"""
 
     def __init__(self, obs_dim: int = OBS_SIZE) -> None:
         super().__init__()
@@ -49,6 +71,10 @@ class GoalFrameEncoder(nn.Module):
         """Features ``(batch, 106)`` for observations ``(batch, 414)``."""
         scalars, _, _, _ = self._scalars(obs)
         return torch.cat([scalars, obs[:, self._lidar]], dim=1)
+
+    def mirror(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """Index and sign of the left-right reflection: left, lateral velocity and yaw rate flip."""
+        return _mirror(self.out_dim, (1, 4, 5), 6)
 
     def _scalars(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
         """Outputs 0-5 ``(batch, 6)``, and the goal's body-frame x, y and its distance ``(batch,)`` each."""
@@ -85,3 +111,24 @@ class GoalBearingEncoder(GoalFrameEncoder):
         scale = distance.clamp_min(1e-3)
         bearing = torch.stack([left / scale, ahead / scale], dim=1)
         return torch.cat([scalars, bearing, obs[:, self._lidar]], dim=1)
+
+    def mirror(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """Index and sign of the left-right reflection: also the bearing's sine flips."""
+        return _mirror(self.out_dim, (1, 4, 5, 6), 8)
+
+
+class SteadyGoalBearingEncoder(GoalBearingEncoder):
+    """``(batch, 414) -> (batch, 106)``: ``GoalBearingEncoder``'s features without outputs 4 and 5 (the rates)."""
+
+    def __init__(self, obs_dim: int = OBS_SIZE) -> None:
+        super().__init__(obs_dim)
+        self.out_dim = BEARING_OUT_DIM - 2
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """Features ``(batch, 106)`` for observations ``(batch, 414)``."""
+        features = super().forward(obs)
+        return torch.cat([features[:, :4], features[:, 6:]], dim=1)
+
+    def mirror(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """Index and sign of the left-right reflection: left and the bearing's sine flip."""
+        return _mirror(self.out_dim, (1, 4), 6)

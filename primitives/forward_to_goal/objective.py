@@ -76,20 +76,24 @@ class ArriveObjective(Objective):
     ``tuned`` preset's reward; the thesis's own stays ``ForwardToGoalObjective``.
 
     With d the planar distance to the goal, D its value at the start, r the goal radius, v the
-    planar velocity and v* = min(top speed, d / ``approach_time``) toward the goal:
+    planar velocity and v* = min(top speed, d / T, (c - c_stop) / T) toward the goal, where T is
+    ``approach_time``, c the clearance straight ahead (``Situation.clearance_ahead``) and c_stop
+    ``stop_clearance`` (0, the default, leaves walls out of v*):
 
     | Component (``info`` key)    | Thesis   | Formula here                                       | Range        |
     |-----------------------------|----------|----------------------------------------------------|--------------|
     | ``reward_collision``        | (1) same | -1 if the car touched a wall this step, else 1     | {-1, 1}      |
     | ``reward_closeness``        | (2)      | 1 - d / D, clipped                                 | [-1, 1]      |
     | ``reward_linear_velocity``  | (3)      | 2 - 4 abs(v - v*) / top speed, clipped             | [-2, 2]      |
-    | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / ``yaw_rate_scale``, clipped    | [-1, 1]      |
+    | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / s_yaw - tilt / s_tilt, clipped | [-1, 1]      |
     | ``reward_effort``           | new      | -w (throttle^2 + steering^2 / 4), w ``effort_weight`` | [-1.25 w, 0] |
     | ``reward_arrival``          | new      | b (1 - d / r)^p at rest within r, else 0           | [0, b]       |
     | ``reward_crash``            | new      | -``collision_penalty`` on the step of a collision  | [-c, 0]      |
     | reward                      | (5)      | sum of the seven / 5                               |              |
 
-    "At rest" is speed <= ``REST_SPEED``; b is ``arrival_bonus``, p ``arrival_precision``.
+    "At rest" is speed <= ``REST_SPEED``; b is ``arrival_bonus``, p ``arrival_precision``; s_yaw is
+    ``yaw_rate_scale``; tilt is abs(roll rate) + abs(pitch rate) and s_tilt ``tilt_rate_scale`` (0, the
+    default, leaves tilting uncharged).
 
     Its goal feature (``obs[7]``) is the planar distance signed: negative once the car is past the
     goal along the task frame's +y (``goal_feature_kind = "signed-distance"``).
@@ -106,11 +110,18 @@ class ArriveObjective(Objective):
       With the default scale of 1 rad/s the actors weaved and zig-zagged their steering on the way
       (yaw rate over 0.09 rad/s on half the steps, against 2% for the scripted controller), which
       equation 4 charges; the tuned preset sets 0.1 rad/s, so the term is -1 from 0.2 rad/s.
+      ``tilt_rate_scale`` charges the chassis's rocking too, as equation 4 does, but by a ramp
+      rather than its step at 0.09 rad/s.
     - arrival: a reward for the state the skill promises, at rest on the goal; with
       ``arrival_precision`` > 0 it grows toward the goal's centre (the closeness term alone pays
       little for the last decimetres of a long approach).
     - effort: a control cost, so that a car at rest holds still instead of dithering between full
       throttle forward and back.
+    - ``stop_clearance``: with v* toward the goal alone, a car whose goal lies behind a wall is told to
+      drive at full speed into it: standing before the wall earns -2 a step on (3), so driving on and
+      ending the episode scores better than stopping. With the wall in v*, (3) pays for slowing to a
+      stop ``stop_clearance`` before it, outside the lidar's 0.25 m blind zone (nearer walls read as
+      open space).
     - crash (off by default): with equation 1 alone a collision costs 0.4 on its one step, about what
       driving at full speed earns over it, so where a wall blocks the goal driving into it scores as
       well as stopping before it; a penalty makes the collision cost more than the episode's rest.
@@ -122,8 +133,10 @@ class ArriveObjective(Objective):
     approach_time: float = 0.6
     effort_weight: float = 0.0
     yaw_rate_scale: float = 1.0
+    tilt_rate_scale: float = 0.0
     goal_radius: float = 0.5
     collision_penalty: float = 0.0
+    stop_clearance: float = 0.0
 
     def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
         """The seven components and their sum / 5 for one step."""
@@ -132,10 +145,16 @@ class ArriveObjective(Objective):
         distance = math.hypot(dx, dy)
         closeness = min(1.0, max(-1.0, 1.0 - distance / s.start_goal_distance))
         vx, vy = float(s.linear_velocity[0]), float(s.linear_velocity[1])
-        wanted = min(s.top_speed, distance / self.approach_time) / max(distance, 1e-9)
+        speed = min(s.top_speed, distance / self.approach_time)
+        if self.stop_clearance > 0.0:
+            speed = min(speed, max(0.0, s.clearance_ahead - self.stop_clearance) / self.approach_time)
+        wanted = speed / max(distance, 1e-9)
         error = math.hypot(vx - wanted * dx, vy - wanted * dy) / s.top_speed
         linear = min(2.0, max(-2.0, 2.0 - 4.0 * error))
-        angular = min(1.0, max(-1.0, 1.0 - abs(float(s.angular_velocity[2])) / self.yaw_rate_scale))
+        spin = abs(float(s.angular_velocity[2])) / self.yaw_rate_scale
+        if self.tilt_rate_scale > 0.0:
+            spin += (abs(float(s.angular_velocity[0])) + abs(float(s.angular_velocity[1]))) / self.tilt_rate_scale
+        angular = min(1.0, max(-1.0, 1.0 - spin))
         at_rest = math.hypot(float(s.linear_velocity[0]), float(s.linear_velocity[1])) <= REST_SPEED
         throttle, steering = (float(v) for v in s.action)
         effort = -self.effort_weight * (throttle * throttle + 0.25 * steering * steering)

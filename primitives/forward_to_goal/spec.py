@@ -12,8 +12,12 @@ from primitives.outcome import REST_SPEED
 from primitives.registry import register_primitive
 from primitives.spec import Condition, PrimitiveSpec
 
-GOAL_CONE = 0.35
-"""rad: the goal must lie within this angle of the car's nose for the primitive to start (about 20°)."""
+GOAL_CONE = 0.8
+"""rad: the goal must lie within this angle of the car's nose for the primitive to start (about 46°).
+
+Until forward-to-goal@5 it was 0.35 rad; the tuned actors and the scripted controller arrive in 100% of
+the episodes of continuous-path and boundary-free with start headings up to 1.0 rad off (20 each),
+and in a 1.1 m corridor up to 0.8 rad off (the scripted controller in 95%)."""
 
 SPEC = register_primitive(
     PrimitiveSpec(
@@ -39,13 +43,13 @@ SPEC = register_primitive(
         termination=(Condition("collided", "==", 1.0, "touched a wall"),),
         initiation=(
             Condition("speed", "<=", 0.6, "trained from rest; starts at moderate speed at most (m/s)"),
-            Condition("goal_bearing", "<=", GOAL_CONE, "goal ahead within the training cone (rad)"),
+            Condition("goal_bearing", "<=", GOAL_CONE, "goal ahead within the cone it was measured in (rad)"),
         ),
         presets=PRESETS,
         training=TRAINING,
         baseline=GoalSeekingController,
         measure=ForwardToGoalObjective,
-        extra_worlds=("varied-blocked",),
+        extra_worlds=("varied-blocked", "varied-blocked-35"),
         sensor=LIDAR_SENSOR,
     )
 )

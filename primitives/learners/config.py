@@ -27,6 +27,7 @@ class LearnerConfig(Hyperparameters):
     added_fields: ClassVar[dict[str, Any]] = {
         "warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
         "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
+        "symmetric_actor": False,
     }
 
     seed: int = hyperparameter(0, "seed of every random stream: networks, exploration, replay sampling, the env (SEED)")
@@ -63,6 +64,10 @@ class LearnerConfig(Hyperparameters):
     encoder: str = hyperparameter(
         "identity",
         "fixed observation encoder in front of both networks (primitives.learners.encoders), part of the export",
+    )
+    symmetric_actor: bool = hyperparameter(
+        False, "left-right symmetric actor: steering mirrored with the world, exactly 0 on the axis (needs an "
+        "encoder that defines its mirror)"
     )
     critic_layer_norm: bool = hyperparameter(
         False, "LayerNorm (no learned scale) on the critics' hidden layers (RLPD's stabiliser)"

@@ -9,6 +9,35 @@ from torch import nn
 from primitives.learners.encoders import build_encoder
 
 
+def mirror_average(
+    policy, features: torch.Tensor, index: torch.Tensor, sign: torch.Tensor, action_sign: torch.Tensor
+) -> torch.Tensor:
+    """``(policy(g) + action_sign * policy(M g)) / 2``: ``policy`` made exactly left-right symmetric.
+
+    ``M g = g[:, index] * sign`` is the reflection of the features ``(batch, n)``; ``action_sign`` is
+    the reflection of an action (+1 for what a mirror keeps, such as throttle, -1 for what it turns
+    round, such as steering). Both halves run as one batch of ``2 * batch``.
+    """
+    n = features.shape[0]
+    both = policy(torch.cat([features, features[:, index] * sign], dim=0))
+    return 0.5 * (both[:n] + both[n:] * action_sign)
+
+
+class MirroredPolicy(nn.Module):
+    """``layers`` (features -> action) behind ``mirror_average``; its parameters are ``layers``' alone."""
+
+    def __init__(self, layers: nn.Module, index: torch.Tensor, sign: torch.Tensor, action_sign: torch.Tensor):
+        super().__init__()
+        self.layers = layers
+        self.register_buffer("index", index, persistent=False)
+        self.register_buffer("sign", sign, persistent=False)
+        self.register_buffer("action_sign", action_sign, persistent=False)
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        """Actions ``(batch, action_dim)`` for normalised features ``(batch, n)``."""
+        return mirror_average(self.layers, features, self.index, self.sign, self.action_sign)
+
+
 class Actor(nn.Module):
     """Deterministic policy ``obs (batch, obs_dim) float32 -> action (batch, action_dim) in [-1, 1]``.
 
@@ -17,6 +46,12 @@ class Actor(nn.Module):
     (``primitives.learners.encoders``; ``identity`` by default) and running normaliser (rsl-rl-lib's
     ``EmpiricalNormalization``) sit in front and are part of the module, so an export of the actor
     takes raw observations.
+
+    With ``symmetric`` the actor is exactly left-right symmetric: steering for a mirrored world is the
+    mirror of its steering, so on the corridor's axis, heading straight, it steers exactly 0
+    (``mirror_average``). The encoder defines the reflection (``mirror()`` and ``action_mirror``, as
+    forward-to-goal's ``goal-bearing`` does); its running normaliser sees each observation and its
+    mirror, so that normalising and mirroring commute.
     """
 
     def __init__(
@@ -26,11 +61,21 @@ class Actor(nn.Module):
         hidden_dims: tuple[int, int] = (400, 300),
         normalize_obs: bool = False,
         encoder: str = "identity",
+        symmetric: bool = False,
     ) -> None:
         super().__init__()
         self.obs_dim, self.action_dim = obs_dim, action_dim
         self.hidden_dims, self.normalize_obs, self.encoder_name = tuple(hidden_dims), normalize_obs, encoder
+        self.symmetric = symmetric
         self.encoder = build_encoder(encoder, obs_dim)
+        if symmetric:
+            if not hasattr(self.encoder, "mirror"):
+                raise ValueError(f"a symmetric actor needs an encoder that defines its mirror; {encoder!r} does not "
+                                 "(forward-to-goal's goal-frame, goal-bearing and goal-bearing-steady do)")
+            index, sign = self.encoder.mirror()
+            self.register_buffer("mirror_index", index, persistent=False)
+            self.register_buffer("mirror_sign", sign, persistent=False)
+            self.register_buffer("action_sign", torch.tensor(self.encoder.action_mirror), persistent=False)
         self.feature_dim = int(self.encoder.out_dim)
         self.normalizer: nn.Module = EmpiricalNormalization(self.feature_dim) if normalize_obs else nn.Identity()
         first, second = hidden_dims
@@ -41,14 +86,30 @@ class Actor(nn.Module):
         """What the layers (and the critics) read: ``(batch, feature_dim)``, encoded and normalised."""
         return self.normalizer(self.encoder(obs))
 
+    def policy(self) -> nn.Module:
+        """The layers after the normaliser, normalised features -> action, sharing this actor's weights."""
+        layers = nn.Sequential(self.body, self.head, nn.Tanh())
+        if not self.symmetric:
+            return layers
+        return MirroredPolicy(layers, self.mirror_index, self.mirror_sign, self.action_sign)
+
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         """Actions ``(batch, action_dim)`` in [-1, 1] for raw observations ``(batch, obs_dim)``."""
-        return torch.tanh(self.head(self.body(self.features(obs))))
+        features = self.features(obs)
+        if self.symmetric:
+            return mirror_average(self._layers, features, self.mirror_index, self.mirror_sign, self.action_sign)
+        return self._layers(features)
+
+    def _layers(self, features: torch.Tensor) -> torch.Tensor:
+        return torch.tanh(self.head(self.body(features)))
 
     def update_normalizer(self, obs: torch.Tensor) -> None:
         """Feed observations ``(batch, obs_dim)`` to the running normaliser (no-op without one)."""
         if isinstance(self.normalizer, EmpiricalNormalization):
-            self.normalizer.update(self.encoder(obs))
+            features = self.encoder(obs)
+            if self.symmetric:
+                features = torch.cat([features, features[:, self.mirror_index] * self.mirror_sign], dim=0)
+            self.normalizer.update(features)
 
 
 class Critic(nn.Module):

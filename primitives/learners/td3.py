@@ -23,18 +23,12 @@ import copy
 from typing import Any
 
 import torch
-from torch import nn
 
 from primitives.learners.algorithm import Losses, OffPolicyAlgorithm
 from primitives.learners.buffer import Batch
 from primitives.learners.config import LearnerConfig
 from primitives.learners.networks import Actor, Critic
 from primitives.learners.precision import DTYPES, Trained
-
-
-def _policy(actor: Actor) -> nn.Module:
-    """``actor`` after its normaliser: normalised obs -> action, sharing the actor's layers."""
-    return nn.Sequential(actor.body, actor.head, nn.Tanh())
 
 
 class TD3(OffPolicyAlgorithm):
@@ -47,15 +41,16 @@ class TD3(OffPolicyAlgorithm):
     def __init__(self, obs_dim: int, action_dim: int, config: LearnerConfig) -> None:
         self.config = config
         self.dtype = dtype = DTYPES[config.matmul_dtype]
-        self.actor = Actor(obs_dim, action_dim, config.hidden_dims, config.normalize_obs, config.encoder)
+        self.actor = Actor(obs_dim, action_dim, config.hidden_dims, config.normalize_obs, config.encoder,
+                           config.symmetric_actor)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.actor_target.normalizer = self.actor.normalizer  # one set of observation statistics
         features = self.actor.feature_dim
         self.critic = Critic(features, action_dim, config.hidden_dims, config.n_critics, config.critic_layer_norm)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
-        self._actor = Trained(_policy(self.actor), dtype, lr=config.actor_lr)
+        self._actor = Trained(self.actor.policy(), dtype, lr=config.actor_lr)
         self._critic = Trained(self.critic, dtype, lr=config.critic_lr)
-        self._actor_target = Trained(_policy(self.actor_target), dtype)
+        self._actor_target = Trained(self.actor_target.policy(), dtype)
         self._critic_target = Trained(self.critic_target, dtype)
         self.updates = 0
 

@@ -20,8 +20,8 @@ def test_a_turn_beyond_the_start_cone_is_flagged_with_the_step_that_cannot_start
     report = check_chaining(task)
     (broken,) = report.broken
     assert (broken.step, broken.step_name, broken.condition.quantity) == (1, "right-turn", "goal_bearing")
-    assert broken.low > 0.35  # a 90 degree turn: the goal is never inside the 0.35 rad cone
-    with pytest.raises(ValueError, match="task 't' cannot chain: step 2 'right-turn': goal_bearing <= 0.35"):
+    assert broken.low > 0.8  # a 90 degree turn: the goal is never inside the 0.8 rad cone
+    with pytest.raises(ValueError, match="task 't' cannot chain: step 2 'right-turn': goal_bearing <= 0.8"):
         report.raise_if_broken(task)
 
 

@@ -27,7 +27,7 @@ def test_compose_prints_step_and_task_outcomes_and_writes_the_recording(tmp_path
     rrd, out = tmp_path / "run.rrd", tmp_path / "out.json"
     assert run("compose", str(task), "--scripted", "--seed", "1", "--rrd", str(rrd), "--json", str(out)) == 0
     text = capsys.readouterr().out
-    assert "chaining: 2 of 4 start conditions hold, 2 checked at run time, 0 cannot hold" in text
+    assert "chaining: 3 of 4 start conditions hold, 1 checked at run time, 0 cannot hold" in text
     assert "episode 0 (seed 1): success" in text and "task: 1/1 episodes succeeded, 0 collided" in text
     assert text.count("forward-to-goal@scripted  reached") == 2
     assert f"open it with: {cli.viewer_command(rrd)}" in text and "rerun " in cli.viewer_command(rrd)
@@ -39,7 +39,7 @@ def test_compose_prints_step_and_task_outcomes_and_writes_the_recording(tmp_path
 def test_compose_refuses_a_task_that_cannot_chain_before_running(tmp_path):
     task = tmp_path / "turn.toml"
     task.write_text(task_toml(steps=[ROUTE[0], ("{ point = [3.0, 2.0] }", "{ reached = 0.5, timeout = 50 }", "")]))
-    with pytest.raises(ValueError, match="cannot chain: step 2 'step-2': goal_bearing <= 0.35"):
+    with pytest.raises(ValueError, match="cannot chain: step 2 'step-2': goal_bearing <= 0.8"):
         run("compose", str(task), "--scripted", "--rrd", str(tmp_path / "x.rrd"))
     assert not (tmp_path / "x.rrd").exists()
 

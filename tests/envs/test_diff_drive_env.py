@@ -8,7 +8,8 @@ from gymnasium.utils.env_checker import check_env
 
 import primitives  # noqa: F401  (registers the DiffDrive/* ids)
 from envs import OBS_LAYOUT, OBS_SIZE, DiffDriveEnv
-from primitives.forward_to_goal import GYM_IDS, ForwardToGoalObjective
+from envs.worlds import get_world, vary_world
+from primitives.forward_to_goal import GYM_IDS, ForwardToGoalObjective, make_env
 from primitives.forward_to_goal.controller import GoalSeekingController
 
 
@@ -189,7 +190,7 @@ def test_dynamic_goal_moves_forward_when_reached():
 
 @pytest.mark.parametrize("world, passes", [("continuous-path", True), ("training", False)])
 def test_only_the_continuous_path_goes_on_past_the_goal(world, passes):
-    driver = GoalSeekingController(slow_radius=1e-6, front_stop=0.0)  # never slows down
+    driver = GoalSeekingController(slow_radius=1e-6, front_stop=0.0, brake_time=0.0)  # never slows down
     env = _build_env(world)
     obs, info = env.reset(seed=0)
     for _ in range(300):
@@ -198,6 +199,31 @@ def test_only_the_continuous_path_goes_on_past_the_goal(world, passes):
             break
     assert terminated is not passes
     assert bool(obs[OBS_LAYOUT["position"]][1] > info["goal"][1] + 3.0) is passes
+
+
+def test_the_clearance_ahead_is_the_exact_range_of_the_wall_before_the_nose():
+    env = make_env(vary_world(get_world("continuous-path"), goal_distance=6.0, front_wall=3.0), lidar_noise_std=0.2)
+    env.reset(seed=0)
+    wall = env._situation.clearance_ahead
+    assert wall == pytest.approx(3.0 - env.lidar_origin()[1], abs=0.01)  # the face's world y; exact under noise
+    for _ in range(40):
+        env.step([1.0, 0.0])
+    assert env._situation.clearance_ahead < wall - 0.5
+    env.close()
+
+
+def test_the_scripted_controller_stops_short_of_a_wall_between_it_and_its_goal():
+    # coasting from full speed ended inside the lidar's 0.25 m blind zone, where the wall reads as open space
+    env = make_env(vary_world(get_world("continuous-path"), goal_distance=6.0, front_wall=3.0), reward="arrive")
+    driver = GoalSeekingController()
+    for seed in range(4):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(200):
+            obs, _, terminated, _, info = env.step(driver.act(obs))
+            assert not terminated, f"seed {seed} drove into the wall"
+        nearest = 0.25 + obs[OBS_LAYOUT["lidar_hit_fraction"]].min() * (8.0 - 0.25)
+        assert np.linalg.norm(obs[OBS_LAYOUT["linear_velocity"]][:2]) < 0.05 and nearest > 0.35
+    env.close()
 
 
 def test_goal_distance_override_and_bad_values():

@@ -11,17 +11,20 @@ import primitives  # noqa: F401
 from composer.frames import step_frame, step_observation
 from envs import OBS_LAYOUT, OBS_SIZE, Situation
 from primitives.forward_to_goal import make_env
-from primitives.forward_to_goal.features import GoalBearingEncoder, GoalFrameEncoder
+from primitives.forward_to_goal.features import GoalBearingEncoder, GoalFrameEncoder, SteadyGoalBearingEncoder
 from primitives.forward_to_goal.objective import ArriveObjective
+from primitives.learners.actor_file import load_actor, save_actor
 from primitives.learners.buffer import ReplayBuffer
-from primitives.learners.networks import Critic
+from primitives.learners.networks import Actor, Critic
 
 
-def _situation(position=(0.0, 1.0), velocity=(0.0, 0.0), goal=(0.0, 4.0), reached=False, yaw_rate=0.0):
+def _situation(position=(0.0, 1.0), velocity=(0.0, 0.0), goal=(0.0, 4.0), reached=False, yaw_rate=0.0,
+               tilt=(0.0, 0.0), clearance=math.inf):
     return Situation(
         position=np.array([*position, 0.05]), orientation=np.array([0.0, 0.0, 0.7071, 0.7071]),
-        linear_velocity=np.array([*velocity, 0.0]), angular_velocity=np.array([0.0, 0.0, yaw_rate]),
+        linear_velocity=np.array([*velocity, 0.0]), angular_velocity=np.array([*tilt, yaw_rate]),
         goal=np.array(goal), start_goal_distance=4.0, top_speed=1.0, collided=False, goal_reached=reached,
+        clearance_ahead=clearance,
     )
 
 
@@ -120,6 +123,42 @@ def test_the_goal_bearing_encoder_adds_the_bearings_sine_and_cosine():
     assert abs(with_bearing[0, 6].item()) < 1e-5  # straight at the goal: no bearing
 
 
+def test_the_steady_encoder_is_goal_bearing_without_the_rates_the_rocking_chassis_shakes():
+    rng = np.random.default_rng(2)
+    obs = torch.from_numpy(rng.normal(size=(4, OBS_SIZE)).astype(np.float32))
+    full, steady = GoalBearingEncoder()(obs), SteadyGoalBearingEncoder()(obs)
+    assert steady.shape == (4, SteadyGoalBearingEncoder().out_dim) == (4, 106)
+    torch.testing.assert_close(steady, torch.cat([full[:, :4], full[:, 6:]], dim=1))
+    shaken = obs.clone()
+    shaken[:, 13] += 0.3  # yaw rate
+    shaken[:, 8:10] += torch.tensor([0.05, -0.05])  # a sideways jolt of the velocity
+    moved = SteadyGoalBearingEncoder()(shaken)
+    assert not torch.allclose(GoalBearingEncoder()(shaken)[:, 4:6], full[:, 4:6])
+    torch.testing.assert_close(moved[:, 4:], steady[:, 4:])  # bearing and lidar untouched
+
+
+def test_the_tilt_rate_scale_charges_rolling_and_pitching_only_when_set():
+    rocking = _situation(yaw_rate=0.02, tilt=(0.1, -0.05))
+    yaw_only = ArriveObjective(yaw_rate_scale=0.1).reward(rocking)[1]["angular_velocity"]
+    with_tilt = ArriveObjective(yaw_rate_scale=0.1, tilt_rate_scale=0.5).reward(rocking)[1]["angular_velocity"]
+    assert yaw_only == pytest.approx(1.0 - 0.2)
+    assert with_tilt == pytest.approx(1.0 - 0.2 - 0.15 / 0.5)
+    env = make_env("training", reward="arrive", tilt_rate_scale=0.5)
+    assert env.objective.tilt_rate_scale == 0.5
+    env.close()
+
+
+def test_with_a_stop_clearance_the_speed_term_pays_for_stopping_before_a_wall_in_front_of_the_goal():
+    blind, aware = ArriveObjective(), ArriveObjective(stop_clearance=0.5)
+    waiting = _situation(clearance=0.5)  # at rest, the goal 3 m ahead, a wall 0.5 m ahead
+    assert blind.reward(waiting)[1]["linear_velocity"] == pytest.approx(-2.0)
+    assert aware.reward(waiting)[1]["linear_velocity"] == pytest.approx(2.0)
+    charging = _situation(velocity=(0.0, 1.0), clearance=0.8)
+    assert aware.reward(charging)[1]["linear_velocity"] < blind.reward(charging)[1]["linear_velocity"] - 1.0
+    open_road = _situation(velocity=(0.0, 1.0))
+    assert aware.reward(open_road) == blind.reward(open_road)
+
+
 def test_the_arrive_envs_yaw_rate_scale_sets_how_much_turning_costs():
     gentle, strict = make_env("training", reward="arrive"), make_env("training", reward="arrive", yaw_rate_scale=0.1)
     turning = _situation(yaw_rate=0.05)
@@ -146,3 +185,38 @@ def test_a_layer_normed_critic_keeps_its_shapes_and_q1():
     assert q.shape == (2, 5, 1)
     torch.testing.assert_close(critic.q1(obs, action), q[0])
     assert Critic(6, 2, (8, 8), 1, layer_norm=False)(obs, action).shape == (1, 5, 1)
+
+
+def _mirrored(obs: np.ndarray) -> np.ndarray:
+    """The observation of the world reflected across the task frame's y axis (a car without roll or pitch)."""
+    mirrored = obs.copy()
+    mirrored[0], mirrored[8], mirrored[13] = -obs[0], -obs[8], -obs[13]
+    mirrored[3:7] = [0.0, 0.0, obs[6], obs[5]]  # heading theta -> pi - theta
+    mirrored[OBS_LAYOUT["lidar_hit_fraction"]] = obs[OBS_LAYOUT["lidar_hit_fraction"]][::-1]
+    return mirrored
+
+
+@pytest.mark.parametrize("encoder", ["goal-frame", "goal-bearing", "goal-bearing-steady"])
+def test_a_symmetric_actor_steers_the_mirror_image_of_its_steering_in_a_mirrored_world(encoder, tmp_path):
+    env = make_env("varied", reward="arrive")
+    obs, _ = env.reset(seed=4)
+    for _ in range(30):
+        obs, *_ = env.step(np.array([1.0, 0.4], np.float32))
+    env.close()
+    obs[3:7] = np.array([0.0, 0.0, obs[5], obs[6]]) / math.hypot(obs[5], obs[6])
+    torch.manual_seed(0)
+    actor = Actor(OBS_SIZE, 2, (32, 32), normalize_obs=True, encoder=encoder, symmetric=True)
+    actor.update_normalizer(torch.randn(64, OBS_SIZE))
+    both = actor(torch.from_numpy(np.stack([obs, _mirrored(obs)])))
+    torch.testing.assert_close(both[1], both[0] * torch.tensor([1.0, -1.0]), atol=1e-6, rtol=0)
+    assert abs(both[0, 1].item()) > 1e-3  # the world is not symmetric, so neither is the steering
+    save_actor(actor, tmp_path / "actor.pt")
+    torch.testing.assert_close(load_actor(tmp_path / "actor.pt")(torch.from_numpy(obs[None])), both[:1])
+    plain = Actor(OBS_SIZE, 2, (32, 32), normalize_obs=True, encoder=encoder)
+    plain.load_state_dict(actor.state_dict())  # the same weights: symmetry adds none
+    assert not torch.allclose(plain(torch.from_numpy(obs[None])), both[:1])
+
+
+def test_a_symmetric_actor_needs_an_encoder_that_defines_its_mirror():
+    with pytest.raises(ValueError, match="defines its mirror"):
+        Actor(OBS_SIZE, 2, (32, 32), encoder="identity", symmetric=True)
