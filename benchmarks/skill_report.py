@@ -8,7 +8,7 @@ worst and mean over seeds: arrive rate, collision rate, goals reached (dynamic g
 thesis's reward (equations 1-5); per run: env steps and wall-clock minutes (from the run
 directory's timestamps). The first group is the shipped preset, the others are its ablations;
 ``--full N`` measures the first N groups in full (``--episodes`` per world and the held-out cases), the
-rest in the four worlds only (``--side-episodes``).
+rest in the four worlds and before a wall that blocks the goal only (``--side-episodes``).
 
     .venv/bin/python benchmarks/skill_report.py --group tuned='runs/skill/td3-tuned-s*' \\
         [--group no-scripted-warmup='runs/skill/td3-random-warmup-s*' ...] [--episodes 50]
@@ -54,9 +54,13 @@ HELD_OUT = {
                                                              "goal_distance": [2.0, 8.0]}),
     "goal 12 m, no front wall": ("continuous-path", {"goal_distance": 12.0}),
     "wall 3 m ahead, goal 6 m behind it": ("continuous-path", {"goal_distance": 6.0, "front_wall": 3.0}),
+    "wall 1.5 m ahead, goal 4 m behind it": ("continuous-path", {"goal_distance": 4.0, "front_wall": 1.5}),
+    "start heading up to 0.8 rad off": ("continuous-path", {"yaw_jitter": 0.8}),
 }
 """Worlds outside the training distribution (``envs.world_distribution.VARIED``), and a goal behind a wall:
 there no episode can arrive, and the skill is not to crash (its collision rate is the measure)."""
+EVERY_GROUP = (*WORLDS, "wall 3 m ahead, goal 6 m behind it")
+"""What every group is measured in, the ablations too: the four worlds and the wall before the goal."""
 
 
 class TorchPolicy:
@@ -138,7 +142,7 @@ def cases() -> dict[str, tuple[str, dict]]:
 
 def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, jobs: int,
            cache: Path | None = None, full: int = 1) -> list[dict]:
-    """Every (run, case) result; the groups after the first ``full`` (ablations) only in the four worlds.
+    """Every (run, case) result; the groups after the first ``full`` (ablations) only in ``EVERY_GROUP``.
 
     The first ``full`` groups and the scripted controller get ``episodes`` per world, held-out cases
     and ablations ``side_episodes``. With ``cache`` (a JSON file), results of the same run, case and
@@ -153,7 +157,7 @@ def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, job
     for name, runs in groups.items():
         for run in runs:
             for label, (world, var) in cases().items():
-                if label in WORLDS or name in measured:
+                if label in EVERY_GROUP or name in measured:
                     work.append((str(run), label, world, var, count(name, label)))
     stored = json.loads(cache.read_text()) if cache is not None and cache.is_file() else {}
     todo = [job for job in work if _cache_key(job) not in stored]
