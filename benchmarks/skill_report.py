@@ -208,8 +208,10 @@ def tables(results: list[dict], groups: dict[str, list[Path]], costs: dict[str, 
             continue
         dynamic = label == "dynamic-goal"
         row = [label, _cell([r for r in by_run["scripted"] if r["case"] == label], dynamic)]
-        for runs in groups.values():
-            row.append(_cell([r for run in runs for r in by_run.get(str(run), []) if r["case"] == label], dynamic))
+        for i, runs in enumerate(groups.values()):
+            measured = label in EVERY_GROUP or i < full  # a run in two groups: its held-out rows only in the full one
+            row.append(_cell([r for run in runs for r in by_run.get(str(run), []) if r["case"] == label], dynamic)
+                       if measured else "-")
         row.append(f"{THESIS_TABLE_5[label]:.2f}" if label in THESIS_TABLE_5 else "-")
         rows.append(row)
     lines += ["## Every world, every seed", "",
