@@ -125,7 +125,9 @@ def run_compose(args: argparse.Namespace) -> int:
         print("  " + handoff.describe())
     if not args.skip_chain_check:
         report.raise_if_broken(task)
-    with RunRecorder(rrd, connect=args.connect, name=f"compose {task.name}") as recorder, \
+    agents = ", ".join(dict.fromkeys(skill.ref for skill in skills))
+    with RunRecorder(rrd, connect=args.connect, name=f"compose {task.name}",
+                     title=f"{task.name} in {task.world.name}: {agents}") as recorder, \
             TaskRunner(task, skills, observer=recorder) as runner:
         results = runner.run(args.episodes, args.seed)
     _warn_stream(recorder)
@@ -144,7 +146,9 @@ def run_compose(args: argparse.Namespace) -> int:
 def _run_transfer(skills: list[Skill], config: TransferConfig, out: Path, rrd: Path, connect: str | None) -> None:
     if len({s.primitive for s in skills}) > 1:
         raise ValueError(f"evaluate one primitive at a time (versions may differ); got {[s.ref for s in skills]}")
-    with RunRecorder(rrd, connect=connect, name="transfer tests", scenes=len(config.worlds)) as recorder:
+    agents = ", ".join(skill.ref for skill in skills)
+    with RunRecorder(rrd, connect=connect, name="transfer tests", scenes=config.worlds,
+                     title=f"{agents} in {', '.join(config.worlds)} (the car of {config.worlds[0]})") as recorder:
         report = evaluate(skills, config, recorder, progress=lambda line: print(line, flush=True))
     _warn_stream(recorder)
     print()

@@ -10,6 +10,7 @@ import numpy as np
 
 from composer.guard import GuardDecision
 from envs import World
+from envs.car_parts import CarPart
 
 if TYPE_CHECKING:
     from composer.results import EpisodeResult, StepOutcome
@@ -17,13 +18,18 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class EpisodeStart:
-    """An episode begins. ``start`` is the world (x, y) of the episode frame's origin."""
+    """An episode begins.
+
+    ``start`` is the world (x, y) of the episode frame's origin; ``car_parts`` are the car's drawn links
+    (``envs.car_parts``), given to observers that ask for them (``wants_car_parts``).
+    """
 
     episode: int
     seed: int
     world: World
     task_name: str
     start: tuple[float, float]
+    car_parts: tuple[CarPart, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -60,6 +66,8 @@ class Tick:
         guard: the guard's decision for this step.
         collided: whether the car touched a wall during the step.
         goal_distance: m from the base to the goal after the step.
+        car_part_poses: ``(len(car_parts), 7)`` each drawn link's position and quaternion in the base frame,
+            for observers that ask for them (``wants_car_parts``); None otherwise.
     """
 
     episode_step: int
@@ -78,10 +86,17 @@ class Tick:
     guard: GuardDecision
     collided: bool
     goal_distance: float
+    car_part_poses: np.ndarray | None = None
 
 
 class RunObserver(ABC):
-    """Receives a run as it happens; the runner calls these in order for every episode."""
+    """Receives a run as it happens; the runner calls these in order for every episode.
+
+    ``wants_car_parts``: whether episodes and ticks should carry the car's links and their poses (they cost
+    a few hundred microseconds a step, so only a recorder asks).
+    """
+
+    wants_car_parts: bool = False
 
     @abstractmethod
     def episode_started(self, event: EpisodeStart) -> None:

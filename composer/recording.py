@@ -7,8 +7,10 @@ several worlds, each shifted sideways so they lie side by side):
 |---------------------------------------|-----------------|----------------------------------------------|
 | ``ROOT/walls``                        | Boxes3D         | once, static                                 |
 | ``ROOT/goal``, ``ROOT/goal/radius``   | Boxes3D, LineStrips3D | when a step starts and when the goal moves |
-| ``ROOT/car`` (+ ``ROOT/car/body``)    | Transform3D (+ Boxes3D) | every env step (the box once)        |
-| ``ROOT/trajectory/episode_K``         | LineStrips3D    | every few env steps and at each step's end   |
+| ``ROOT/car``                          | Transform3D     | every env step: the base's pose              |
+| ``ROOT/car/<link>``                   | Asset3D, Transform3D | mesh once; pose in the base frame every env step |
+| ``ROOT/trajectory/episode_K``         | LineStrips3D    | every few env steps; one strip per task step     |
+| ``ROOT/handoffs/episode_K``           | Points3D        | where each later task step took over, labelled   |
 | ``ROOT/lidar/rays``                   | LineStrips3D    | every env step; red = hit, grey = miss       |
 | ``ROOT/lidar/hits``                   | Points3D        | every env step                               |
 | ``metrics/reward/{total,collision,closeness,linear_velocity,angular_velocity}`` | Scalars | every env step |
@@ -17,17 +19,22 @@ several worlds, each shifted sideways so they lie side by side):
 | ``metrics/episode/reward``            | Scalars         | at each episode's end                        |
 | ``composer/active_primitive``, ``composer/outcome``, ``composer/guard``, ``composer/episode`` | TextLog | events |
 
+``<link>`` is each drawn URDF link (``envs.car_parts``: chassis, steering hinges, wheels, lidar); a
+trajectory's strips are coloured by the task step that drove them (``STEP_COLORS``).
+
 Timelines: ``step`` (``STEP_TIMELINE``, env steps since the run began, so episodes follow each
-other) and ``episode`` (``EPISODE_TIMELINE``, the episode's index in the run). Wall-clock
-``log_time`` is off, so the same run gives the same data. Nothing goes over the network unless
+other) and ``episode`` (``EPISODE_TIMELINE``, the episode's index in the run), both on every row.
+The viewer opens on a 3D view whose eye follows the car (``track``), named after the run
+(``title``), above a top-down map of every episode's path, beside the reward, action and guard
+plots. Wall-clock ``log_time`` is off, so the same run gives the same data. Nothing goes over the network unless
 ``connect`` is given; analytics are off.
 """
 
 from __future__ import annotations
 
-import math
 import os
 import uuid
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -39,7 +46,16 @@ import rerun.blueprint as rrb  # noqa: E402
 
 from composer.events import EpisodeStart, RunObserver, StepStart, Tick  # noqa: E402
 from composer.results import EpisodeResult, StepOutcome  # noqa: E402
-from envs import World  # noqa: E402
+from primitives.runs.rerun_scene import (  # noqa: E402
+    STEP_COLORS,
+    chase_view,
+    log_car_model,
+    log_car_pose,
+    log_goal,
+    log_lidar,
+    log_walls,
+    map_view,
+)
 
 STEP_TIMELINE = "step"
 """The one sequence timeline every per-step log is on."""
@@ -47,10 +63,6 @@ EPISODE_TIMELINE = "episode"
 """Index of the episode within the run, set beside ``step``."""
 APPLICATION_ID = "diffdrive_composer"
 
-HIT, MISS = (230, 60, 60, 255), (150, 150, 150, 60)
-WALL, GOAL, CAR, TRAIL = (140, 140, 155, 255), (40, 200, 80, 255), (50, 110, 230, 255), (240, 170, 40, 255)
-CAR_BOX = ((-0.08, 0.0, 0.05), (0.23, 0.16, 0.05))
-"""Centre and half sizes (m) of the car's box in its body frame (nose along +x)."""
 SCENE_SPACING = 4.0
 """Metres between the worlds of one recording, side by side along x."""
 TTC_CAP = 5.0
@@ -67,16 +79,27 @@ _SERIES = {
 }
 
 
-def default_blueprint(scenes: int = 1) -> rrb.Blueprint:
-    """The layout the viewer opens on: the 3D world beside reward, actions, guard and the event log.
+def default_blueprint(scenes: int | Sequence[str] = 1, track: str | None = None, title: str = "World") -> rrb.Blueprint:
+    """The layout the viewer opens on: the car's view and a map beside reward, actions, guard and events.
 
-    The 3D view looks up the path from behind the start, centred on ``scenes`` worlds side by side.
+    ``scenes``: how many worlds lie side by side, or their keys (``RunRecorder.scene``). The 3D view's eye
+    follows ``track`` (default: the car of the first scene) from behind; the map looks down on every
+    world, every episode's path drawn, without the lidar's rays where the scenes' keys are known.
     """
-    centre = (scenes - 1) * SCENE_SPACING / 2
-    eye = rrb.EyeControls3D(position=[centre - 1.5, -4.0, 3.5], look_target=[centre, 4.0, 0.0], eye_up=[0.0, 0.0, 1.0])
+    keys = [] if isinstance(scenes, int) else list(scenes)
+    count = scenes if isinstance(scenes, int) else max(len(keys), 1)
+    roots = [f"world/{key}" for key in keys] or ["world"]
+    track = track or f"{roots[0]}/car"
+    centre = (count - 1) * SCENE_SPACING / 2
+    map_contents = ["+ world/**", *(f"- {root}/lidar/**" for root in roots)]
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(name="World", origin="world", eye_controls=eye),
+            rrb.Vertical(
+                chase_view(track, title),
+                map_view("Map: every episode's path", centre=(centre, 4.0), height=12.0 + 3.0 * count,
+                         contents=map_contents),
+                row_shares=[3, 2],
+            ),
             rrb.Vertical(
                 rrb.TimeSeriesView(name="Reward and its components", origin="metrics/reward"),
                 rrb.TimeSeriesView(
@@ -98,12 +121,16 @@ class RunRecorder(RunObserver):
 
     Use as a context manager, or call ``close()``: the .rrd is complete (with its footer) only then.
     ``connect`` is a viewer's gRPC URL (e.g. ``rerun+http://127.0.0.1:9876/proxy``) to stream to;
-    ``scenes`` is how many worlds the run will show side by side (for the 3D view's camera).
+    ``scenes`` is how many worlds the run will show side by side, or their keys (for the map; see
+    ``default_blueprint``); ``track`` is the car entity the 3D view follows (default: the first scene's);
+    ``title`` names that view (the agent and the world, say).
     """
 
+    wants_car_parts = True
+
     def __init__(
-        self, path: str | Path | None, *, connect: str | None = None, name: str = "run", scenes: int = 1,
-        trail_every: int = 4,
+        self, path: str | Path | None, *, connect: str | None = None, name: str = "run",
+        scenes: int | Sequence[str] = 1, trail_every: int = 4, track: str | None = None, title: str | None = None,
     ):
         if path is None and connect is None:
             raise ValueError("a recording needs a file path or a viewer URL to connect to")
@@ -116,7 +143,7 @@ class RunRecorder(RunObserver):
             sinks.append(rr.FileSink(str(self.path)))
         if connect is not None:
             sinks.append(rr.GrpcSink(connect))
-        self.rec.set_sinks(*sinks, default_blueprint=default_blueprint(scenes))
+        self.rec.set_sinks(*sinks, default_blueprint=default_blueprint(scenes, track, title or name))
         self.rec.send_recording_name(name)
         self.trail_every = trail_every
         self._time = 0
@@ -129,6 +156,9 @@ class RunRecorder(RunObserver):
         self._run_episode = 0
         self._last_goal: np.ndarray | None = None
         self._trail: list[np.ndarray] = []
+        self._segments: list[tuple[int, str, int]] = []  # (task step index, its skill, first trail point)
+        self._handoffs: list[tuple[np.ndarray, str]] = []
+        self._parts: tuple = ()
         self._braking = False
         self._closed = False
         self.stream_error: str | None = None
@@ -150,15 +180,6 @@ class RunRecorder(RunObserver):
             offset = [self._scenes[key] * SCENE_SPACING, 0.0, 0.0]
             self.rec.log(self._root, rr.Transform3D(translation=offset), static=True)
 
-    def _log_walls(self, world: World) -> None:
-        walls = world.walls
-        if walls:
-            self.rec.log(f"{self._root}/walls", rr.Boxes3D(
-                centers=[[w.center[0], w.center[1], w.height / 2] for w in walls],
-                half_sizes=[[w.half_extents[0], w.half_extents[1], w.height / 2] for w in walls],
-                colors=[WALL] * len(walls), fill_mode="solid",
-            ), static=True)
-
     # -- observer ---------------------------------------------------------------------------------
     def episode_started(self, event: EpisodeStart) -> None:
         """A new episode: walls (once per scene), the car's start, an empty trail."""
@@ -166,14 +187,14 @@ class RunRecorder(RunObserver):
         self._run_episode = event.episode
         if self._root not in self._walls_logged:
             self._walls_logged.add(self._root)
-            self._log_walls(event.world)
+            log_walls(self.rec, f"{self._root}/walls", event.world.walls)
         self._set_time()
-        if self._root not in self._cars_logged:  # from the scene's first episode on, not before
+        if self._root not in self._cars_logged:
             self._cars_logged.add(self._root)
-            centre, half = CAR_BOX
-            self.rec.log(f"{self._root}/car/body", rr.Boxes3D(centers=[centre], half_sizes=[half], colors=[CAR],
-                                                              fill_mode="solid"))
+            log_car_model(self.rec, f"{self._root}/car", event.car_parts)
+        self._parts = event.car_parts
         self._trail, self._last_goal, self._braking = [], None, False
+        self._segments, self._handoffs = [], []
         self.rec.log("composer/episode", rr.TextLog(
             f"{self._label}episode {event.episode} (seed {event.seed}) of {event.task_name!r} in {event.world.name} "
             f"starts at ({event.start[0]:.2f}, {event.start[1]:.2f})"))
@@ -184,25 +205,31 @@ class RunRecorder(RunObserver):
         self.rec.log("composer/active_primitive", rr.TextLog(
             f"{self._label}episode {self._run_episode} step {event.index + 1} "
             f"{event.name!r}: {event.skill_ref} ({event.algorithm}) toward ({event.goal[0]:.2f}, {event.goal[1]:.2f})"))
-        self._log_goal(event.goal, event.reached_radius)
+        log_goal(self.rec, f"{self._root}/goal", event.goal, event.reached_radius)
+        self._last_goal = np.asarray(event.goal, dtype=np.float64).copy()
         self._log_trail()
+        if self._trail and self._segments:
+            self._handoffs.append((self._trail[-1], f"{event.name}: {event.skill_ref}"))
+            points, labels = zip(*self._handoffs, strict=True)
+            self.rec.log(f"{self._root}/handoffs/episode_{self._episode}", rr.Points3D(
+                np.stack(points), labels=list(labels), colors=[STEP_COLORS[event.index % len(STEP_COLORS)]],
+                radii=0.06))
+        self._segments.append((event.index, event.skill_ref, max(len(self._trail) - 1, 0)))
 
     def ticked(self, tick: Tick) -> None:
         """One env step: car, lidar, goal if it moved, the scalar series, a guard event if it starts braking."""
         self._time += 1
         self._set_time()
         root = self._root
-        self.rec.log(f"{root}/car", rr.Transform3D(translation=tick.car_position,
-                                                   quaternion=rr.Quaternion(xyzw=tick.car_orientation)))
+        log_car_pose(self.rec, f"{root}/car", tick.car_position, tick.car_orientation, self._parts,
+                     tick.car_part_poses if self._parts else None)
         self._trail.append(np.asarray(tick.car_position, dtype=np.float64))
         if len(self._trail) % self.trail_every == 0:
             self._log_trail()
-        strips = np.stack([np.broadcast_to(tick.lidar_origin, tick.lidar_points.shape), tick.lidar_points], axis=1)
-        self.rec.log(f"{root}/lidar/rays", rr.LineStrips3D(strips, colors=np.where(tick.lidar_hit[:, None], HIT, MISS),
-                                                           radii=0.004))
-        self.rec.log(f"{root}/lidar/hits", rr.Points3D(tick.lidar_points[tick.lidar_hit], colors=HIT, radii=0.02))
+        log_lidar(self.rec, f"{root}/lidar", tick.lidar_origin, tick.lidar_points, tick.lidar_hit)
         if self._last_goal is None or not np.allclose(self._last_goal, tick.goal):
-            self._log_goal(tick.goal, None)
+            log_goal(self.rec, f"{root}/goal", tick.goal)
+            self._last_goal = np.asarray(tick.goal, dtype=np.float64).copy()
         self.rec.log("metrics/reward/total", rr.Scalars(tick.reward))
         for name, value in tick.reward_components.items():
             self.rec.log(f"metrics/reward/{name}", rr.Scalars(value))
@@ -238,20 +265,22 @@ class RunRecorder(RunObserver):
         self.rec.set_time(STEP_TIMELINE, sequence=self._time)
         self.rec.set_time(EPISODE_TIMELINE, sequence=max(self._episode, 0))
 
-    def _log_goal(self, goal: np.ndarray, radius: float | None) -> None:
-        self._last_goal = np.asarray(goal, dtype=np.float64).copy()
-        self.rec.log(f"{self._root}/goal", rr.Boxes3D(
-            centers=[[goal[0], goal[1], 0.15]], half_sizes=[[0.08, 0.08, 0.15]], colors=[GOAL], fill_mode="solid"))
-        if radius is not None:
-            angles = np.linspace(0.0, 2.0 * math.pi, 33)
-            ring = np.stack([goal[0] + radius * np.cos(angles), goal[1] + radius * np.sin(angles),
-                             np.full_like(angles, 0.01)], axis=1)
-            self.rec.log(f"{self._root}/goal/radius", rr.LineStrips3D([ring], colors=[GOAL], radii=0.01))
-
     def _log_trail(self) -> None:
-        if len(self._trail) >= 2:
-            self.rec.log(f"{self._root}/trajectory/episode_{self._episode}",
-                         rr.LineStrips3D([np.stack(self._trail)], colors=[TRAIL], radii=0.015))
+        """The episode's path so far, one strip per task step in that step's colour."""
+        if len(self._trail) < 2:
+            return
+        trail = np.stack(self._trail)
+        segments = self._segments or [(0, "", 0)]
+        ends = [start + 1 for _, _, start in segments[1:]] + [len(trail)]
+        strips, colors, labels = [], [], []
+        for (index, ref, start), end in zip(segments, ends, strict=True):
+            if end - start >= 2:
+                strips.append(trail[start:end])
+                colors.append(STEP_COLORS[index % len(STEP_COLORS)])
+                labels.append(ref)
+        self.rec.log(f"{self._root}/trajectory/episode_{self._episode}",
+                     rr.LineStrips3D(strips, colors=colors, radii=0.015,
+                                     labels=labels if len(segments) > 1 else None))
 
     def close(self) -> None:
         """Flush and close every sink; the .rrd is complete after this.

@@ -101,7 +101,8 @@ class _Episode:
     def run(self) -> EpisodeResult:
         frame = self.env.task_frame
         self.observer.episode_started(
-            EpisodeStart(self.episode, self.seed, self.env.world, self.runner.task.name, frame.origin)
+            EpisodeStart(self.episode, self.seed, self.env.world, self.runner.task.name, frame.origin,
+                         self.env.car_parts if self.observer.wants_car_parts else ())
         )
         self.runner.switch.reset()
         outcomes: list[StepOutcome] = []
@@ -254,7 +255,7 @@ class _Episode:
             position, orientation, lidar_origin,
             points, self.obs[OBS_LAYOUT["lidar_hit_fraction"]] < 1.0, goal_world, reward, components,
             np.asarray(policy_action, dtype=np.float64), np.asarray(action, dtype=np.float64), decision, collided,
-            distance,
+            distance, self.env.car_part_poses() if self.observer.wants_car_parts else None,
         )
 
 

@@ -17,6 +17,7 @@ CONTACT_TOLERANCE = 1e-3
 """A contact point closer than this (m) counts as touching a wall."""
 _WALL_COLOR = [0.55, 0.55, 0.6, 1]
 _GOAL_COLOR = [0.1, 0.8, 0.2, 0.6]
+_PARKED_BEYOND = 100.0  # m: a movable wall this far out is parked (absent from the episode)
 
 
 class Arena:
@@ -72,6 +73,20 @@ class Arena:
     def move_goal_marker(self, x: float, y: float) -> None:
         """Put the goal disc at world ``(x, y)``."""
         self.client.resetBasePositionAndOrientation(self.goal_marker, [x, y, 0.005], [0, 0, 0, 1])
+
+    def wall_boxes(self) -> np.ndarray:
+        """``(n, 2, 3)``: the centre and half sizes (world frame, m) of every standing wall, as the physics has them.
+
+        A distribution's absent walls (parked far away) are left out.
+        """
+        p, boxes = self.client, []
+        for body in sorted(self._wall_bodies):
+            origin = np.asarray(p.getBasePositionAndOrientation(body)[0])
+            if np.abs(origin[:2]).max() >= _PARKED_BEYOND:
+                continue
+            for shape in p.getCollisionShapeData(body, -1):
+                boxes.append((origin + np.asarray(shape[5]), np.asarray(shape[3]) / 2.0))
+        return np.array(boxes, dtype=np.float64).reshape(-1, 2, 3)
 
     def chase_camera_frame(self) -> np.ndarray:
         """An RGB frame (240, 320, 3) uint8 from a camera 3 m behind and above the car (TinyRenderer)."""

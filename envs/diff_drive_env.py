@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 
 from envs.arena import TIME_STEP, Arena
+from envs.car_parts import CarPart
 from envs.frame import TaskFrame
 from envs.layout import OBS_LAYOUT, OBS_SIZE
 from envs.lidar import Lidar
@@ -252,6 +253,19 @@ class DiffDriveEnv(gym.Env):
         """The car's base position (3,) and orientation quaternion (x, y, z, w) (4,), world frame."""
         position, orientation = self._base_pose(self.car.body)
         return np.asarray(position, dtype=np.float64), np.asarray(orientation, dtype=np.float64)
+
+    @property
+    def car_parts(self) -> tuple[CarPart, ...]:
+        """The car's drawn links (chassis, steering hinges, wheels, lidar) with their meshes."""
+        return self.car.parts.parts
+
+    def car_part_poses(self) -> np.ndarray:
+        """``(len(car_parts), 7)``: each part's position and quaternion (x, y, z, w) relative to ``car_pose``."""
+        return self.car.parts.poses()
+
+    def wall_boxes(self) -> np.ndarray:
+        """``(n, 2, 3)``: centre and half sizes (world frame, m) of this episode's standing walls."""
+        return self.arena.wall_boxes()
 
     def lidar_origin(self) -> np.ndarray:
         """(3,) where the lidar's rays start, world frame."""

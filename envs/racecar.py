@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from envs.bullet import pybullet
+from envs.car_parts import CarPartPoses
 from envs.frame import yaw_of
 
 URDF = "racecar/racecar_differential.urdf"
@@ -59,6 +60,8 @@ class Racecar:
         self._wheel_friction = {w: client.getDynamicsInfo(self.body, w)[1] for w in _WHEELS}
         self.wheel_friction = 1.0
         """The wheels' lateral friction as a multiple of the URDF's (``set_wheel_friction``)."""
+        self.parts = CarPartPoses(client, self.body)
+        """The drawn links and their poses in the base frame (``envs.car_parts``)."""
 
     def set_wheel_friction(self, multiplier: float) -> None:
         """Scale every wheel's lateral friction to ``multiplier`` times the URDF's (1 restores it)."""

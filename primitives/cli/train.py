@@ -60,6 +60,11 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         "--sync-env", action="store_true",
         help="step the env in this process (default: in a child process, beside the update, on 2+ CPUs)",
     )
+    live = parser.add_mutually_exclusive_group()
+    live.add_argument("--viewer", action="store_true",
+                      help="spawn a Rerun viewer and stream the run to it as it trains (RUN/training.rrd is kept too)")
+    live.add_argument("--connect", default=None, metavar="URL",
+                      help="stream the run to a running Rerun viewer, e.g. rerun+http://127.0.0.1:9876/proxy")
     group = parser.add_argument_group("hyperparameters", "override the preset's value of any field (see config.json)")
     for name, doc in _field_docs("td3").items():
         if name not in _OWN_FLAGS:
@@ -159,6 +164,10 @@ def handler(args: argparse.Namespace) -> int:
         trainer = algorithm.trainer_type().create(config, out, **algorithm.options(async_env))
         hp = config.hyperparameters
         print(f"training {primitive} with {algo} ({preset}) for {hp.total_steps} steps into {out}", file=sys.stderr)
+    if args.viewer or args.connect:
+        from primitives.runs.recording import LiveRecording
+
+        trainer.live = LiveRecording(trainer.layout, args.connect)
     try:
         best = trainer.run(progress=not args.no_progress)
     except KeyboardInterrupt:

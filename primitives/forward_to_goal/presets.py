@@ -43,6 +43,7 @@ TUNED_TD3 = THESIS_TD3.replace(
     learning_starts=10_000,
     warmup="scripted",
     prior_fraction=0.5,
+    prior_bc_weight=0.4,
     batch_size=128,
     actor_lr=3e-4,
     critic_lr=3e-4,
@@ -57,7 +58,9 @@ TUNED_TD3 = THESIS_TD3.replace(
 
 - a 10k-step warm-up driven by the scripted controller plus the exploration noise, whose
   transitions stay in the replay buffer as prior data: half of every batch is drawn from them
-  (RLPD's symmetric sampling, ``prior_fraction``);
+  (RLPD's symmetric sampling, ``prior_fraction``), and the actor is pulled toward the controller's own
+  noise-free action on them (TD3+BC's term with its alpha of 2.5, ``prior_bc_weight`` 0.4): without it,
+  2 of 5 seeds drove into a wall before the goal and 2 arrived in only 50-70% of the training worlds;
 - the ``goal-bearing`` observation encoder (``primitives.forward_to_goal.features``): goal, its
   bearing, velocity and lidar ranges in the car's frame, computed inside the actor from the 414 values;
 - LayerNorm in the critics, TD3's own target smoothing (0.2, clipped at 0.5), learning rates 300x
@@ -78,11 +81,16 @@ TUNED_PPO = PPO_PRESETS["tuned"].replace(
 """Our PPO, on ``TUNED_SETUP`` like the tuned TD3: its ``goal-bearing`` encoder and 64x64 actor, a 256x256
 critic on the 414 values, and 400k env steps (an on-policy learner sees each step once)."""
 
-TUNED_SETUP = TrainingSetup("varied", {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1})
-"""The tuned presets train on the ``varied`` world distribution (goals 1-10 m, walls near, far or
-absent, lidar noise and dropout, wheel grip) with ``ArriveObjective``, its control cost and a yaw-rate
-term that is -1 from 0.2 rad/s (``yaw_rate_scale`` 0.1: the thesis's equation 4 charges any turning
-over 0.09 rad/s); the thesis presets keep the training world and equations 1-5."""
+TUNED_SETUP = TrainingSetup(
+    "varied-blocked-35",
+    {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1, "stop_clearance": 0.5},
+)
+"""The tuned presets train on the ``varied-blocked-35`` world distribution (goals 1-10 m, walls near, far
+or absent, lidar noise and dropout, wheel grip; in 35% of the episodes a wall stands between the start and
+the goal) with ``ArriveObjective``, its control cost, a yaw-rate term that is -1 from 0.2 rad/s
+(``yaw_rate_scale`` 0.1: the thesis's equation 4 charges any turning over 0.09 rad/s) and a speed target
+that stops 0.5 m before a wall ahead (``stop_clearance``); the thesis presets keep the training world and
+equations 1-5."""
 
 PRESETS = {
     "thesis": {"td3": THESIS_TD3, "ddpg": THESIS_DDPG, "ppo": PPO_PRESETS["thesis"]},

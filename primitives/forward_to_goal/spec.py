@@ -49,7 +49,7 @@ SPEC = register_primitive(
         training=TRAINING,
         baseline=GoalSeekingController,
         measure=ForwardToGoalObjective,
-        extra_worlds=("varied-blocked", "varied-blocked-35"),
+        extra_worlds=("varied", "varied-blocked", "varied-blocked-35"),
         sensor=LIDAR_SENSOR,
     )
 )

@@ -18,6 +18,9 @@ class Batch(NamedTuple):
         next_obs: ``(batch, obs_dim)`` observations after the action.
         terminated: ``(batch, 1)`` 1.0 where the episode truly ended (a collision: no bootstrap), 0.0
             otherwise, time-limit truncation included (a truncated transition bootstraps).
+        demo_action: ``(n_prior, action_dim)`` what the demonstrator would do (its action without the
+            warm-up's noise) at the batch's first ``n_prior`` observations, its prior rows; None unless
+            the buffer holds demonstrations (``ReplayBuffer.label_prior``) and the batch drew prior rows.
     """
 
     obs: torch.Tensor
@@ -25,6 +28,7 @@ class Batch(NamedTuple):
     reward: torch.Tensor
     next_obs: torch.Tensor
     terminated: torch.Tensor
+    demo_action: torch.Tensor | None = None
 
 
 _FIELDS = ("obs", "action", "reward", "next_obs", "terminated", "truncated")
@@ -51,6 +55,7 @@ class ReplayBuffer:
         self.truncated = np.zeros((capacity, 1), dtype=np.float32)
         self.added = 0
         self.rng = np.random.default_rng(seed)
+        self.demonstrations: np.ndarray | None = None
 
     def __len__(self) -> int:
         return min(self.added, self.capacity)
@@ -74,6 +79,18 @@ class ReplayBuffer:
         self.truncated[i, 0] = float(truncated)
         self.added += 1
 
+    def label_prior(self, actions: np.ndarray) -> None:
+        """Attach the demonstrator's own actions ``(prior_rows, action_dim)`` to the first transitions.
+
+        Batches then carry them for their prior rows (``Batch.demo_action``). They are not saved with the
+        rows: whoever resumes labels the restored rows again.
+        """
+        actions = np.asarray(actions, dtype=np.float32)
+        if actions.ndim != 2 or actions.shape[1] != self.action.shape[1] or not 0 < len(actions) <= self.added:
+            raise ValueError(f"demonstrations must be (rows, {self.action.shape[1]}) for 1 to {self.added} stored "
+                             f"rows, got shape {actions.shape}")
+        self.demonstrations = actions
+
     def sample(self, batch_size: int, prior_rows: int = 0, prior_share: float = 0.0) -> Batch:
         """``batch_size`` transitions drawn uniformly with replacement from those stored.
 
@@ -83,12 +100,13 @@ class ReplayBuffer:
         """
         if self.added == 0:
             raise ValueError("cannot sample from an empty replay buffer; add transitions first")
+        demo_action = None
         if prior_share > 0.0 and 0 < prior_rows < self.added <= self.capacity:
             n_prior = int(round(batch_size * prior_share))
-            idx = np.concatenate([
-                self.rng.integers(0, prior_rows, size=n_prior),
-                self.rng.integers(prior_rows, self.added, size=batch_size - n_prior),
-            ])
+            prior = self.rng.integers(0, prior_rows, size=n_prior)
+            idx = np.concatenate([prior, self.rng.integers(prior_rows, self.added, size=batch_size - n_prior)])
+            if self.demonstrations is not None and len(self.demonstrations) == prior_rows:
+                demo_action = torch.from_numpy(self.demonstrations[prior])
         else:
             idx = self.rng.integers(0, len(self), size=batch_size)
         return Batch(
@@ -97,6 +115,7 @@ class ReplayBuffer:
             torch.from_numpy(self.reward[idx]),
             torch.from_numpy(self.next_obs[idx]),
             torch.from_numpy(self.terminated[idx]),
+            demo_action,
         )
 
     def rows(self, start: int, end: int) -> dict[str, np.ndarray]:

@@ -27,7 +27,7 @@ class LearnerConfig(Hyperparameters):
     added_fields: ClassVar[dict[str, Any]] = {
         "warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
         "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
-        "symmetric_actor": False,
+        "symmetric_actor": False, "prior_bc_weight": 0.0,
     }
 
     seed: int = hyperparameter(0, "seed of every random stream: networks, exploration, replay sampling, the env (SEED)")
@@ -41,6 +41,10 @@ class LearnerConfig(Hyperparameters):
     )
     prior_fraction: float = hyperparameter(
         0.0, "share of every batch drawn from the warm-up's transitions (RLPD's symmetric sampling); 0: uniform"
+    )
+    prior_bc_weight: float = hyperparameter(
+        0.0, "TD3+BC on the prior data: the actor's loss adds this x mean|Q| x the mean squared gap between its "
+        "action and the scripted baseline's own (noise-free) action on the batch's warm-up rows; 0: off"
     )
     buffer_size: int = hyperparameter(1_000_000, "replay capacity in transitions; the oldest are overwritten first")
     batch_size: int = hyperparameter(100, "transitions per update (BATCH_SIZE)")
@@ -114,8 +118,12 @@ class LearnerConfig(Hyperparameters):
         _check("matmul_dtype", self.matmul_dtype, self.matmul_dtype in MATMUL_DTYPES, f"one of {MATMUL_DTYPES}")
         _check("warmup", self.warmup, self.warmup in WARMUPS, f"one of {WARMUPS}")
         _check("prior_fraction", self.prior_fraction, 0.0 <= self.prior_fraction < 1.0, "in [0, 1)")
+        _check("prior_bc_weight", self.prior_bc_weight, self.prior_bc_weight >= 0.0, ">= 0")
+        if self.prior_bc_weight > 0.0:
+            _check("prior_bc_weight", self.prior_bc_weight, self.warmup == "scripted" and self.prior_fraction > 0.0,
+                   "0 unless warmup is scripted and prior_fraction > 0 (it clones the scripted warm-up's actions)")
         for name in ("gamma", "tau", "actor_lr", "critic_lr", "exploration_noise", "policy_noise", "noise_clip",
-                     "smoothness_temporal", "smoothness_spatial", "smoothness_sigma"):
+                     "prior_bc_weight", "smoothness_temporal", "smoothness_spatial", "smoothness_sigma"):
             _check(name, getattr(self, name), math.isfinite(getattr(self, name)), "a finite number")
 
 

@@ -13,6 +13,7 @@ from primitives.atomic import atomic_write_json
 from primitives.learners.actor_file import save_actor
 from primitives.learners.networks import Actor
 from primitives.outcome import ArrivalTracker
+from primitives.runs.evaluation_trace import EvaluationTracer
 
 
 @dataclass(frozen=True)
@@ -50,14 +51,20 @@ class Evaluation:
         return asdict(self)
 
 
-def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int) -> Evaluation:
-    """Run ``actor`` deterministically for one episode per reset seed in ``seeds``."""
+def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int,
+             tracer: EvaluationTracer | None = None) -> Evaluation:
+    """Run ``actor`` deterministically for one episode per reset seed in ``seeds``.
+
+    A ``tracer`` keeps what the episodes did (paths, the first in full) for the training recording.
+    """
     rewards, lengths, successes, collisions, passes, finals = [], [], [], [], [], []
     radius = float(getattr(env.unwrapped, "goal_radius", 0.5))
     for seed in seeds:
         obs, _ = env.reset(seed=int(seed))
         total, length, reached = 0.0, 0, False
         tracker = ArrivalTracker(radius)
+        if tracer is not None:
+            tracer.begin(env, int(seed))
         while True:
             with torch.no_grad():
                 action = actor(torch.as_tensor(obs).unsqueeze(0))[0].numpy()
@@ -67,9 +74,13 @@ def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int) -> Evaluat
             reached = reached or bool(info.get("goal_reached", False))
             tracker.update(float(info.get("goal_distance", np.nan)), float(info.get("speed", np.nan)),
                            bool(info.get("collided", False)))
+            if tracer is not None:
+                tracer.observe(env, obs, float(reward), info)
             if terminated or truncated:
                 break
         measured = "goal_distance" in info and "speed" in info
+        if tracer is not None:
+            tracer.end(env, tracker.outcome if measured else ("arrived" if reached else "short"))
         rewards.append(total)
         lengths.append(length)
         successes.append(tracker.arrived if measured else reached)

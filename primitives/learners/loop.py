@@ -7,7 +7,8 @@ Each environment step ``t``:
    Gaussian noise of std ``exploration_noise`` (``CorrelatedGaussianNoise``: correlated over time
    when ``noise_theta`` < 1, restarted at each episode start), clipped to [-1, 1];
 2. update: once ``t >= learning_starts``, one update on a batch sampled from the transitions
-   stored before step ``t``, ``prior_fraction`` of it from the warm-up's (the reference TD3
+   stored before step ``t``, ``prior_fraction`` of it from the warm-up's, labelled with the scripted
+   baseline's own actions when ``prior_bc_weight`` > 0 (the reference TD3
    samples after storing ``t``; sampling first lets the env step and the update be independent,
    and differs only in the newest transition);
 3. step the env and store the transition (termination and truncation apart).
@@ -58,9 +59,11 @@ from primitives.learners.evaluation import Evaluation, evaluate, record_evaluati
 from primitives.learners.noise import CorrelatedGaussianNoise
 from primitives.learners.resolve import build_algorithm
 from primitives.registry import get_spec
+from primitives.runs.evaluation_trace import EvaluationTracer
 from primitives.runs.layout import RunLayout
 from primitives.runs.lifecycle import RunLock, claim_new_run, claim_run, finish_report, lifecycle
 from primitives.runs.metrics import MetricsLog
+from primitives.runs.recording import LiveRecording
 from primitives.runs.status import read_resumable_config, write_status
 
 AVERAGE_WINDOW = 100
@@ -114,6 +117,10 @@ class OffPolicyTrainer:
         self.noise = CorrelatedGaussianNoise(hp.exploration_noise, hp.noise_theta, self.action_dim, self.rng)
         self.baseline = None
         self.lock: RunLock | None = None
+        self.live: LiveRecording | None = None
+        """Where the run streams as it trains (``primitives train --viewer``), or None."""
+        self.trace_evaluations = True
+        """Keep what each evaluation's episodes did (``RUN/evaluations``) for the recording."""
         if hp.warmup == "scripted":
             if spec.baseline is None:
                 raise ValueError(f"warmup 'scripted' needs a scripted baseline, and {spec.name!r} has none; "
@@ -202,9 +209,11 @@ class OffPolicyTrainer:
         return dict(self.best or {})
 
     def close(self) -> None:
-        """Release both envs and the run directory (the run cannot continue after this)."""
+        """Release both envs, the live recording and the run directory (the run cannot continue after this)."""
         self.env.close()
         self.eval_env.close()
+        if self.live is not None:
+            self.live.close()
         if self.lock is not None:
             self.lock.release()
 
@@ -220,6 +229,8 @@ class OffPolicyTrainer:
         self.env.step_async(action)
         losses = None
         if self.step >= hp.learning_starts:
+            if hp.prior_bc_weight > 0.0 and self.buffer.demonstrations is None:
+                self._label_prior()
             batch = self.buffer.sample(hp.batch_size, hp.learning_starts, hp.prior_fraction)
             losses = self.algorithm.update(batch)
         next_obs, reward, terminated, truncated, info = self.env.step_wait()
@@ -241,6 +252,14 @@ class OffPolicyTrainer:
             self.episode += 1
             self._obs = None
 
+    def _label_prior(self) -> None:
+        """The baseline's own actions at the warm-up's observations, for ``prior_bc_weight``.
+
+        Recomputed on resume: the baseline is deterministic, so no checkpoint holds them.
+        """
+        rows = self.hp.learning_starts
+        self.buffer.label_prior(self.baseline.act(self.buffer.obs[:rows]))
+
     def _act(self, obs: np.ndarray) -> np.ndarray:
         if self.step < self.hp.learning_starts:
             if self.baseline is None:
@@ -252,7 +271,10 @@ class OffPolicyTrainer:
         return np.clip(action + self.noise(), -1.0, 1.0).astype(np.float32)
 
     def _evaluate(self) -> Evaluation:
-        result = evaluate(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step)
+        tracer = EvaluationTracer() if self.trace_evaluations else None
+        result = evaluate(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step, tracer)
+        if tracer is not None:
+            tracer.finish(self.step).save(self.layout.evaluation_trace(self.step))
         self.best = record_evaluation(result, self.algorithm.actor, self.layout, self.metrics, self.best)
         self.last_evaluation = result.to_dict()
         self.checkpoint_due = True
@@ -277,6 +299,8 @@ class OffPolicyTrainer:
         self.chunks = save_checkpoint(self.layout, payload, self.buffer, self.chunks, self.hp.keep_checkpoints)
         self.checkpoint_step, self.checkpoint_due = self.step, False
         write_status(self.layout, "running", self.checkpoint_step)
+        if self.live is not None:
+            self.live.update(self.layout)
 
     def _show(self, bar: tqdm) -> None:
         if self.step % 50 and self.step != self.hp.total_steps:

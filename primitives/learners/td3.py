@@ -10,7 +10,10 @@ One update, on a batch ``(s, a, r, s', terminated)``:
    every target moves ``target <- (1 - tau) target + tau online``. With CAPS's regularisers (Mysore
    et al. 2021) the actor's loss adds ``smoothness_temporal * mean ||pi(s) - pi(s')||`` (an action
    should not jump between consecutive states) and ``smoothness_spatial * mean ||pi(s) - pi(s~)||``
-   with ``s~ = s + N(0, smoothness_sigma)`` in feature units (nor between nearby states).
+   with ``s~ = s + N(0, smoothness_sigma)`` in feature units (nor between nearby states). With
+   ``prior_bc_weight`` w > 0 it adds TD3+BC's behaviour cloning (Fujimoto and Gu 2021, alpha = 1 / w) on
+   the batch's prior rows: ``w * mean|Q_1(s, pi(s))| * mean((pi(s) - a_demo)^2)``, a_demo the scripted
+   baseline's noise-free action, so the actor stays near the demonstrator where the critic is unsure.
 
 DDPG is this rule with one critic, ``policy_delay`` 1 and no smoothing (``primitives.learners.ddpg``).
 The critics read what the actor's layers read: the observation after the actor's encoder and
@@ -76,7 +79,11 @@ class TD3(OffPolicyAlgorithm):
         actor_loss = None
         if self.updates % c.policy_delay == 0:
             action = self._actor.module(obs)
-            actor_loss = -self._critic.module.q1(obs, action).float().mean()
+            q_pi = self._critic.module.q1(obs, action).float()
+            actor_loss = -q_pi.mean()
+            if c.prior_bc_weight > 0.0 and batch.demo_action is not None:
+                gap = (action[: len(batch.demo_action)].float() - batch.demo_action).square().mean()
+                actor_loss = actor_loss + c.prior_bc_weight * q_pi.abs().mean().detach() * gap
             if c.smoothness_temporal > 0.0:
                 jump = (action - self._actor.module(next_obs)).float().norm(dim=-1).mean()
                 actor_loss = actor_loss + c.smoothness_temporal * jump

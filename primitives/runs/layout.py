@@ -6,8 +6,9 @@ RUN/metrics/               machine-readable metrics (steps, episodes, evaluation
 RUN/checkpoints/           resumable checkpoints, one per evaluation
 RUN/best/actor.pt          the best-scoring actor (``primitives.learners.actor_file`` format)
 RUN/best/evaluation.json   its evaluation: step, mean_reward, std_reward, episode_rewards, ...
+RUN/evaluations/           what each evaluation's episodes did (``step-<step>.npz``), for the recording
 RUN/plots/                 PNG curves
-RUN/training.rrd           Rerun recording of the scalars
+RUN/training.rrd           Rerun recording: the scalars and every evaluation's behaviour
 """
 
 from __future__ import annotations
@@ -59,6 +60,15 @@ class RunLayout:
     def best_evaluation(self) -> Path:
         """``RUN/best/evaluation.json``."""
         return self.best / "evaluation.json"
+
+    @property
+    def evaluations(self) -> Path:
+        """``RUN/evaluations/``."""
+        return self.root / "evaluations"
+
+    def evaluation_trace(self, step: int) -> Path:
+        """``RUN/evaluations/step-<step>.npz``: the evaluation at training step ``step``."""
+        return self.evaluations / f"step-{int(step):09d}.npz"
 
     @property
     def plots(self) -> Path:

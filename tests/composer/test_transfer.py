@@ -53,6 +53,6 @@ def test_the_transfer_recording_puts_each_world_in_its_own_scene(report):
     assert "/world/continuous-path/walls" in static
     assert "/world/boundary-free/walls" not in static  # that world has none
     # each world's car shows from that world's first episode on, not before
-    first = {w: min(times[f"/world/{w}/car/body"]) for w in ("boundary-free", "continuous-path")}
+    first = {w: min(times[f"/world/{w}/car/chassis"]) for w in ("boundary-free", "continuous-path")}
     assert first["boundary-free"] == 0 < first["continuous-path"]
     assert min(times["/world/continuous-path/car"]) == first["continuous-path"] + 1

@@ -275,3 +275,43 @@ def test_orientation_is_in_the_task_frame():
     qx, qy, qz, qw = obs[OBS_LAYOUT["orientation"]]
     yaw = math.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
     assert abs(yaw - math.pi / 2) <= env.unwrapped.world.yaw_jitter + 1e-3  # nose along +y
+
+
+def test_the_car_parts_are_its_urdf_links_posed_where_the_physics_has_them():
+    from envs.car_parts import DRAWN_LINKS
+    from envs.racecar import STEERING_ANGLE
+
+    env = make_env("training")
+    env.reset(seed=0)
+    parts = {p.name: i for i, p in enumerate(env.car_parts)}
+    assert set(parts) == set(DRAWN_LINKS) and all(p.mesh.is_file() for p in env.car_parts)
+    poses = env.car_part_poses()
+    left, right = poses[parts["left_front_wheel"]], poses[parts["right_front_wheel"]]
+    rear = poses[parts["left_rear_wheel"]]
+    assert left[1] > 0.05 > -0.05 > right[1] and left[0] > rear[0] + 0.2  # left is +y, the nose is +x
+    for _ in range(30):  # full left: the steering hinges turn by the steering angle about the car's z axis
+        env.step(np.array([0.0, 1.0]))
+    turn = _rotation(poses[parts["left_steering_hinge"]][3:]).T @ _rotation(
+        env.car_part_poses()[parts["left_steering_hinge"]][3:])
+    assert math.acos((np.trace(turn) - 1.0) / 2.0) == pytest.approx(STEERING_ANGLE, abs=0.05)
+    env.close()
+
+
+def test_wall_boxes_are_the_episodes_standing_walls():
+    env = make_env("training")
+    env.reset(seed=0)
+    expected = [[*w.center, w.height / 2, *w.half_extents, w.height / 2] for w in get_world("training").walls]
+    np.testing.assert_allclose(env.wall_boxes().reshape(-1, 6), expected, atol=1e-6)
+    env.close()
+    env = make_env("boundary-free")
+    env.reset(seed=0)
+    assert env.wall_boxes().shape == (0, 2, 3)
+    env.close()
+
+
+def _rotation(q) -> np.ndarray:
+    """The rotation matrix of a unit quaternion (x, y, z, w)."""
+    x, y, z, w = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])

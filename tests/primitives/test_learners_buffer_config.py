@@ -57,6 +57,22 @@ def test_rows_and_state_restore_an_identical_buffer():
     np.testing.assert_array_equal(copy.sample(8).obs.numpy(), buffer.sample(8).obs.numpy())
 
 
+def test_prior_rows_of_a_batch_carry_the_demonstrators_labels_and_only_they():
+    buffer = ReplayBuffer(100, obs_dim=3, action_dim=2, seed=0)
+    for i in range(50):
+        _add(buffer, i)
+    labels = np.stack([np.arange(20), -np.arange(20)], axis=1).astype(np.float32)  # row i: (i, -i)
+    assert buffer.sample(8, prior_rows=20, prior_share=0.5).demo_action is None  # not labelled yet
+    buffer.label_prior(labels)
+    batch = buffer.sample(8, prior_rows=20, prior_share=0.5)
+    rows = batch.obs[:, 0].numpy()
+    assert (rows[:4] < 20).all() and (rows[4:] >= 20).all()
+    np.testing.assert_array_equal(batch.demo_action.numpy(), labels[rows[:4].astype(int)])
+    assert buffer.sample(8).demo_action is None  # uniform draws have no prior rows
+    with pytest.raises(ValueError, match=r"demonstrations must be \(rows, 2\) for 1 to 50 stored rows"):
+        buffer.label_prior(np.zeros((60, 2)))
+
+
 def test_sampling_an_empty_buffer_is_a_clear_error():
     with pytest.raises(ValueError, match="empty replay buffer"):
         _build_buffer().sample(2)
@@ -71,6 +87,7 @@ def test_sampling_an_empty_buffer_is_a_clear_error():
         ({"matmul_dtype": "float16"}, "matmul_dtype must be one of"),
         ({"actor_lr": 0.0}, "actor_lr must be > 0"),
         ({"buffer_size": 1, "batch_size": 100}, r"buffer_size must be >= batch_size \(100\)"),
+        ({"prior_bc_weight": 0.4}, "prior_bc_weight must be 0 unless warmup is scripted and prior_fraction > 0"),
     ],
 )
 def test_config_refuses_bad_values_saying_what_is_expected(overrides, message):

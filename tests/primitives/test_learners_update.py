@@ -217,3 +217,22 @@ def test_caps_smoothness_adds_the_action_jump_to_the_actor_loss_and_shrinks_it(f
         jumps[weight] = (before, jump())
     assert jumps[0.0][1] == pytest.approx(jumps[0.0][0])  # flat Q, no regulariser: the actor does not move
     assert jumps[1.0][1] < 0.5 * jumps[1.0][0]
+
+
+def test_cloning_the_prior_pulls_the_actor_to_the_demonstrators_actions_on_prior_rows():
+    demo = torch.tensor([[0.6, -0.4]])
+    batch = _batch()._replace(demo_action=demo)  # the first row is a prior row
+    gaps = {}
+    for weight in (0.0, 1.0):
+        learner = _build(policy_delay=1, prior_bc_weight=weight, warmup="scripted", prior_fraction=0.5)
+        _constant_critic(learner.critic, (2.5, -7.0))  # flat Q (|Q_1| = 2.5): only the cloning moves the actor
+        for group in learner._critic.optimizer.param_groups:
+            group["lr"] = 0.0
+        losses = learner.update(batch)
+        for _ in range(200):
+            learner.update(batch)
+        with torch.no_grad():
+            gaps[weight] = (learner._actor.module(learner.actor.features(batch.obs[:1])) - demo).abs().max().item()
+        first_gap = losses.actor_loss.item() + 2.5
+        assert first_gap > 0.0 if weight else first_gap == pytest.approx(0.0)
+    assert gaps[1.0] < 0.05 < gaps[0.0]

@@ -4,15 +4,19 @@ import filecmp
 import json
 import shutil
 
+import numpy as np
 import pytest
 import torch
+from _rrd import entity_times, tracked_entities
 from _run_support import StopAt
 from rerun.chunk import RrdReader
 
 from primitives.learners import OffPolicyTrainer, resolve_config, resume, train
 from primitives.learners.actor_file import load_actor
 from primitives.learners.checkpoint import checkpoint_files
+from primitives.outcome import OUTCOMES
 from primitives.runs import RunLayout
+from primitives.runs.evaluation_trace import EvaluationTrace
 from primitives.runs.metrics import STREAMS, read_metrics
 
 INTERRUPT_AT = 250
@@ -53,9 +57,11 @@ def test_run_directory_holds_config_metrics_checkpoints_best_plots_and_recording
     config = json.loads(layout.config.read_text())
     assert {k: config[k] for k in ("primitive", "algo", "preset", "seed", "total_steps", "world")} == {
         "primitive": "forward-to-goal", "algo": "td3", "preset": "tuned", "seed": 0, "total_steps": 400,
-        "world": "varied"}
-    assert config["env_kwargs"] == {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1}
+        "world": "varied-blocked-35"}
+    assert config["env_kwargs"] == {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1,
+                                    "stop_clearance": 0.5}
     assert config["hyperparameters"]["warmup"] == "scripted" and config["hyperparameters"]["prior_fraction"] == 0.5
+    assert config["hyperparameters"]["prior_bc_weight"] == 0.4
     assert config["hyperparameters"]["actor_lr"] == 1e-3
     assert json.loads(layout.status.read_text())["state"] == "finished"
     evaluation = json.loads(layout.best_evaluation.read_text())
@@ -75,6 +81,47 @@ def test_run_directory_holds_config_metrics_checkpoints_best_plots_and_recording
     assert "/metrics/reward/step rows=400" in summary
 
 
+def test_the_training_recording_shows_every_evaluations_behaviour_and_its_first_episode_in_full(straight_run):
+    steps = [int(s) for s in read_metrics(straight_run.metrics)["evaluations"]["step"]]
+    assert steps == [100, 200, 300, 400]
+    times, _, timelines = entity_times(straight_run.recording)
+    assert {"step", "evaluation", "evaluation_step"} <= timelines
+    for step in steps:
+        trace = EvaluationTrace.load(straight_run.evaluation_trace(step))
+        assert trace.step == step and len(trace.outcomes) == 1 and trace.outcomes[0] in OUTCOMES
+        length = len(trace.scene["car_position"])
+        assert len(trace.paths[0]) == length + 1  # the start, then after every step
+        assert step in times["/evaluation/paths/episode_0"] and step in times["/evaluation/goals"]
+        frames = set(range(step + 1, step + length + 1))  # the scene laid on the step timeline after S
+        for entity in ("/evaluation/scene/car", "/evaluation/scene/car/left_front_wheel",
+                       "/evaluation/scene/car/right_steering_hinge", "/evaluation/scene/lidar/rays",
+                       "/evaluation/reward/total", "/evaluation/reward/arrival"):
+            assert frames <= times[entity], (entity, step)
+    assert "evaluation/scene/car" in tracked_entities(straight_run.recording)
+
+
+def test_a_live_update_sends_only_what_came_after_the_last_one(straight_run, tmp_path):
+    import rerun as rr
+
+    from primitives.runs.recording import log_run
+
+    rec = rr.RecordingStream("test_live")
+    rec.save(tmp_path / "live.rrd")
+    assert log_run(rec, straight_run, after=200) == 400 and log_run(rec, straight_run, after=400) == 400
+    rec.flush()
+    rec.disconnect()
+    times, _, _ = entity_times(tmp_path / "live.rrd")
+    assert min(times["/metrics/loss/critic"]) == 201 and max(times["/metrics/loss/critic"]) == 400
+    assert times["/evaluation/paths/episode_0"] == {300, 400}
+
+
+def test_a_damaged_evaluation_trace_is_refused_naming_it(tmp_path):
+    path = tmp_path / "step-000000100.npz"
+    path.write_bytes(b"not an npz")
+    with pytest.raises(ValueError, match=r"evaluation trace .*step-000000100.npz cannot be read"):
+        EvaluationTrace.load(path)
+
+
 def test_interrupt_keeps_the_last_checkpoint_and_marks_the_run_interrupted(interrupted_run):
     status = json.loads(interrupted_run.status.read_text())
     assert status["state"] == "interrupted" and status["interrupted_at"] == INTERRUPT_AT
@@ -88,10 +135,12 @@ def test_resume_continues_exactly_as_if_never_stopped(straight_run, interrupted_
     _assert_resumes_exactly(straight_run, interrupted_run, tmp_path)
 
 
-def test_resume_with_bfloat16_updates_continues_exactly_as_if_never_stopped(tmp_path):
+@pytest.mark.parametrize("overrides", [{"matmul_dtype": "bfloat16"}, {"prior_bc_weight": 0.0}],
+                         ids=["bfloat16 updates", "no cloning of the scripted prior"])
+def test_resume_with_other_updates_continues_exactly_as_if_never_stopped(overrides, tmp_path):
     straight = RunLayout(tmp_path / "straight")
-    train(_build_config(matmul_dtype="bfloat16"), straight.root, progress=False)
-    interrupted = _interrupted_run(tmp_path / "interrupted", matmul_dtype="bfloat16")
+    train(_build_config(**overrides), straight.root, progress=False)
+    interrupted = _interrupted_run(tmp_path / "interrupted", **overrides)
     _assert_resumes_exactly(straight, interrupted, tmp_path)
 
 
@@ -102,6 +151,11 @@ def _assert_resumes_exactly(straight_run: RunLayout, interrupted_run: RunLayout,
     assert json.loads(resumed.status.read_text())["state"] == "finished"
     assert _same_metrics(straight_run, resumed)
     assert json.loads(resumed.best_evaluation.read_text()) == json.loads(straight_run.best_evaluation.read_text())
+    traces = [sorted(p.name for p in r.evaluations.glob("*.npz")) for r in (straight_run, resumed)]
+    assert traces[0] == traces[1] and traces[0]
+    for name in traces[0]:  # the evaluations repeat exactly: same outcomes, same paths
+        a, b = (EvaluationTrace.load(r.evaluations / name) for r in (straight_run, resumed))
+        assert a.outcomes == b.outcomes and all(np.array_equal(p, q) for p, q in zip(a.paths, b.paths, strict=True))
     final = [torch.load(checkpoint_files(r)[-1][1], weights_only=True)["algorithm"] for r in (straight_run, resumed)]
     for name in ("actor", "critic_target"):
         for key, value in final[0][name].items():
@@ -147,3 +201,22 @@ def test_a_finished_run_is_not_resumed_and_a_run_directory_is_not_reused(straigh
         OffPolicyTrainer.resume(straight_run.root)
     with pytest.raises(FileExistsError, match="already holds a run"):
         OffPolicyTrainer.create(_build_config(), straight_run.root)
+
+
+def test_tracing_an_evaluation_leaves_its_episodes_unchanged():
+    from gymnasium.wrappers import TimeLimit
+
+    from primitives.forward_to_goal import make_env
+    from primitives.learners.evaluation import evaluate
+    from primitives.learners.networks import Actor
+    from primitives.runs.evaluation_trace import EvaluationTracer
+
+    torch.manual_seed(0)
+    actor = Actor(414, 2, (16, 16))
+    plain = evaluate(actor, TimeLimit(make_env("varied", reward="arrive"), 60), [1, 2], 0)
+    tracer = EvaluationTracer()
+    traced = evaluate(actor, TimeLimit(make_env("varied", reward="arrive"), 60), [1, 2], 0, tracer)
+    assert traced.episode_rewards == plain.episode_rewards
+    trace = tracer.finish(0)
+    assert [len(p) for p in trace.paths] == [n + 1 for n in plain.episode_lengths]
+    assert trace.scene["lidar_points"].shape == (plain.episode_lengths[0], 100, 3)

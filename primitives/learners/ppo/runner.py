@@ -46,9 +46,11 @@ from primitives.learners.ppo.model import ActorMeanModel, to_actor
 from primitives.learners.ppo.run_config import PPORunConfig
 from primitives.learners.ppo.vec_env import FinishedEpisode, WorldFactory, make_world_vec_env
 from primitives.runs.checksum import read_verified, remove_checksummed, write_checksummed
+from primitives.runs.evaluation_trace import EvaluationTracer
 from primitives.runs.layout import RunLayout
 from primitives.runs.lifecycle import RunLock, claim_new_run, claim_run, finish_report, lifecycle
 from primitives.runs.metrics import MetricsLog, read_metrics
+from primitives.runs.recording import LiveRecording
 from primitives.runs.status import read_resumable_config, write_status
 
 AVERAGE_WINDOW = 100
@@ -100,6 +102,10 @@ class PPOTrainer:
                  checkpoint: Path | None = None, lock: RunLock | None = None) -> None:
         self.config, self.layout, self.hp = config, RunLayout(Path(run_dir)), config.hyperparameters
         self.lock = lock
+        self.live: LiveRecording | None = None
+        """Where the run streams as it trains (``primitives train --viewer``), or None."""
+        self.trace_evaluations = True
+        """Keep what each evaluation's episodes did (``RUN/evaluations``) for the recording."""
         hp = self.hp
         self.spi = hp.steps_per_iteration
         blob = _load_checkpoint(checkpoint) if checkpoint else None
@@ -189,15 +195,19 @@ class PPOTrainer:
                     self.runner.current_learning_iteration = learning_iteration(self.iterations)
                     self._prune()
                     write_status(self.layout, "running", self.checkpoint_step)
+                    if self.live is not None:
+                        self.live.update(self.layout)
             finally:
                 self._bar.close()
                 self.close()
         return dict(self.best or {})
 
     def close(self) -> None:
-        """Release the worlds and the run directory (the run cannot continue after this)."""
+        """Release the worlds, the live recording and the run directory (the run cannot continue after this)."""
         self.env.close()
         self.eval_env.close()
+        if self.live is not None:
+            self.live.close()
         if self.lock is not None:
             self.lock.release()
 
@@ -236,7 +246,10 @@ class PPOTrainer:
 
     def _evaluate(self) -> None:
         actor = to_actor(self.runner.alg.get_policy())
-        result = evaluate(actor, self.eval_env, self.eval_seeds, self.step)
+        tracer = EvaluationTracer() if self.trace_evaluations else None
+        result = evaluate(actor, self.eval_env, self.eval_seeds, self.step, tracer)
+        if tracer is not None:
+            tracer.finish(self.step).save(self.layout.evaluation_trace(self.step))
         self.best = record_evaluation(result, actor, self.layout, self.metrics, self.best)
         self.metrics.flush()
         self.last_eval_step = self.step
