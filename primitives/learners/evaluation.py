@@ -64,7 +64,7 @@ def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int,
         total, length, reached = 0.0, 0, False
         tracker = ArrivalTracker(radius)
         if tracer is not None:
-            tracer.begin(env, int(seed))
+            tracer.begin(env, int(seed), obs)
         while True:
             with torch.no_grad():
                 action = actor(torch.as_tensor(obs).unsqueeze(0))[0].numpy()

@@ -90,11 +90,11 @@ class EvaluationTracer:
         self._scene: dict[str, list] | None = None
         self._goals: list[np.ndarray] = []
 
-    def begin(self, env, seed: int) -> None:
-        """An episode was reset (``env`` is the evaluation env, wrapped or not)."""
+    def begin(self, env, seed: int, obs: np.ndarray) -> None:
+        """An episode was reset to ``obs`` (``env`` is the evaluation env, wrapped or not)."""
         sim = env.unwrapped
         self.trace.seeds.append(int(seed))
-        self._path = [self._task_position(sim)]
+        self._path = [np.asarray(obs[:2], dtype=np.float32)]  # the observation's base position, task frame
         drawable = all(hasattr(sim, name) for name in ("car_pose", "car_part_poses", "wall_boxes", "task_frame"))
         if not self.trace.paths and drawable:
             self._scene = {name: [] for name in SCENE_ARRAYS}
@@ -104,7 +104,7 @@ class EvaluationTracer:
     def observe(self, env, obs: np.ndarray, reward: float, info: dict) -> None:
         """After one env step."""
         sim = env.unwrapped
-        self._path.append(self._task_position(sim))
+        self._path.append(np.asarray(obs[:2], dtype=np.float32))
         if self._scene is None:
             return
         from envs import OBS_LAYOUT  # the simulator's layout; imported here to keep this module light
@@ -142,9 +142,3 @@ class EvaluationTracer:
         self.trace.step = int(step)
         self.trace.goals = np.array(self._goals, dtype=np.float64).reshape(-1, 2)
         return self.trace
-
-    @staticmethod
-    def _task_position(sim) -> np.ndarray:
-        if hasattr(sim, "car_pose") and hasattr(sim, "task_frame"):
-            return sim.task_frame.points_to_frame(sim.car_pose()[0])[:2]
-        return np.full(2, np.nan)

@@ -63,7 +63,7 @@ SERIES = {
     "metrics/reward/evaluation": ("evaluations", "mean_reward"),
 }
 """Entity path -> (metrics stream, column)."""
-TRAIL_EVERY = 4
+TRAIL_EVERY = 20
 """The scene's trail is re-logged every this many steps (and at its end)."""
 
 
@@ -92,7 +92,7 @@ def blueprint(title: str = "training") -> rrb.Blueprint:
             ),
             column_shares=[2, 3],
         ),
-        rrb.TimePanel(timeline=TIMELINE),
+        rrb.TimePanel(timeline=TIMELINE, play_state="paused"),
         collapse_panels=True,
     )
 
