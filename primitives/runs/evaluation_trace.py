@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from envs import OBS_LAYOUT
 from envs.car_parts import CarPart
 from primitives.atomic import atomic_write_bytes
 
@@ -107,8 +108,6 @@ class EvaluationTracer:
         self._path.append(np.asarray(obs[:2], dtype=np.float32))
         if self._scene is None:
             return
-        from envs import OBS_LAYOUT  # the simulator's layout; imported here to keep this module light
-
         frame = sim.task_frame
         position, orientation = sim.car_pose()
         components = {k.removeprefix("reward_"): float(v) for k, v in info.items() if k.startswith("reward_")}
