@@ -29,3 +29,15 @@ def tracked_entities(path) -> list[str]:
                 for value in batch.column("EyeControls3D:tracking_entity").to_pylist():
                     tracked += [v for v in (value or []) if v]
     return tracked
+
+
+def entity_values(path, entity: str, component: str, timeline: str = "step") -> dict[int, list]:
+    """``timeline`` value -> the ``component`` (e.g. ``"Points3D:positions"``) that ``entity`` had logged then."""
+    values = {}
+    for chunk in RrdReader(path).stream():
+        if chunk.is_static or chunk.entity_path != entity or timeline not in chunk.timeline_names:
+            continue
+        batch = chunk.to_record_batch()
+        if component in batch.schema.names:
+            values.update(zip(batch.column(timeline).to_pylist(), batch.column(component).to_pylist(), strict=True))
+    return values

@@ -38,6 +38,7 @@ def make_env(
     tilt_rate_scale: float = 0.0,
     collision_penalty: float = 0.0,
     stop_clearance: float = 0.0,
+    angular_term: str = "yaw-ramp",
     **env_kwargs,
 ) -> DiffDriveEnv:
     """A ``DiffDriveEnv`` in ``world`` (a name, ``World`` or ``WorldDistribution``), no time limit.
@@ -45,7 +46,8 @@ def make_env(
     ``reward`` picks the objective: ``"thesis"`` (equations 1-5, ``ForwardToGoalObjective``) or
     ``"arrive"`` (``ArriveObjective``, the tuned preset's, with its ``arrival_bonus``,
     ``arrival_precision``, ``effort_weight``, ``yaw_rate_scale``, ``tilt_rate_scale``,
-    ``collision_penalty`` and ``stop_clearance``; it never ends an episode at the goal).
+    ``collision_penalty``, ``stop_clearance`` and ``angular_term``, whose ``"thesis"`` uses
+    ``angular_threshold`` as equation 4 does; it never ends an episode at the goal).
     """
     known = [name for name in inspect.signature(DiffDriveEnv).parameters if name not in ("world", "objective")]
     unknown = sorted(set(env_kwargs) - set(known))
@@ -59,7 +61,7 @@ def make_env(
             terminate_on_collision, arrival_bonus, arrival_precision, effort_weight=effort_weight,
             yaw_rate_scale=yaw_rate_scale, tilt_rate_scale=tilt_rate_scale,
             goal_radius=env_kwargs.get("goal_radius", 0.5), collision_penalty=collision_penalty,
-            stop_clearance=stop_clearance,
+            stop_clearance=stop_clearance, angular_term=angular_term, angular_threshold=angular_threshold,
         )
     else:
         raise ValueError(f"unknown forward-to-goal reward {reward!r}; expected one of {', '.join(REWARDS)}")

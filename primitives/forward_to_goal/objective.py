@@ -11,6 +11,9 @@ from primitives.outcome import REST_SPEED
 ANGULAR_THRESHOLD = 0.09
 """rad/s: above this summed |angular velocity| the angular component is -1 (equation 4)."""
 
+ANGULAR_TERMS = ("yaw-ramp", "thesis")
+"""``ArriveObjective.angular_term``: its ramp on the yaw rate (and tilt), or equation 4 as the thesis has it."""
+
 
 @dataclass
 class ForwardToGoalObjective(Objective):
@@ -86,6 +89,7 @@ class ArriveObjective(Objective):
     | ``reward_closeness``        | (2)      | 1 - d / D, clipped                                 | [-1, 1]      |
     | ``reward_linear_velocity``  | (3)      | 2 - 4 abs(v - v*) / top speed, clipped             | [-2, 2]      |
     | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / s_yaw - tilt / s_tilt, clipped | [-1, 1]      |
+    |                             | (4) same | with ``angular_term = "thesis"``: equation 4       | [-1, 1]      |
     | ``reward_effort``           | new      | -w (throttle^2 + steering^2 / 4), w ``effort_weight`` | [-1.25 w, 0] |
     | ``reward_arrival``          | new      | b (1 - d / r)^p at rest within r, else 0           | [0, b]       |
     | ``reward_crash``            | new      | -``collision_penalty`` on the step of a collision  | [-c, 0]      |
@@ -111,7 +115,10 @@ class ArriveObjective(Objective):
       (yaw rate over 0.09 rad/s on half the steps, against 2% for the scripted controller), which
       equation 4 charges; the tuned preset sets 0.1 rad/s, so the term is -1 from 0.2 rad/s.
       ``tilt_rate_scale`` charges the chassis's rocking too, as equation 4 does, but by a ramp
-      rather than its step at 0.09 rad/s.
+      rather than its step at 0.09 rad/s. ``angular_term = "thesis"`` keeps equation 4 itself (-1 above
+      ``angular_threshold`` on the summed angular speeds): with (3) paying for the speed target, standing
+      still at the start costs -2 a step on (3), so the trap above is gone, and the actor is charged for the
+      rolling that its steering corrections cause, which the thesis's measure charges.
     - arrival: a reward for the state the skill promises, at rest on the goal; with
       ``arrival_precision`` > 0 it grows toward the goal's centre (the closeness term alone pays
       little for the last decimetres of a long approach).
@@ -137,6 +144,12 @@ class ArriveObjective(Objective):
     goal_radius: float = 0.5
     collision_penalty: float = 0.0
     stop_clearance: float = 0.0
+    angular_term: str = "yaw-ramp"
+    angular_threshold: float = ANGULAR_THRESHOLD
+
+    def __post_init__(self) -> None:
+        if self.angular_term not in ANGULAR_TERMS:
+            raise ValueError(f"angular_term {self.angular_term!r} is not one of {', '.join(ANGULAR_TERMS)}")
 
     def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
         """The seven components and their sum / 5 for one step."""
@@ -151,10 +164,14 @@ class ArriveObjective(Objective):
         wanted = speed / max(distance, 1e-9)
         error = math.hypot(vx - wanted * dx, vy - wanted * dy) / s.top_speed
         linear = min(2.0, max(-2.0, 2.0 - 4.0 * error))
-        spin = abs(float(s.angular_velocity[2])) / self.yaw_rate_scale
-        if self.tilt_rate_scale > 0.0:
-            spin += (abs(float(s.angular_velocity[0])) + abs(float(s.angular_velocity[1]))) / self.tilt_rate_scale
-        angular = min(1.0, max(-1.0, 1.0 - spin))
+        if self.angular_term == "thesis":
+            spin = float(abs(s.angular_velocity).sum())
+            angular = -1.0 if spin > self.angular_threshold else 1.0 - spin
+        else:
+            spin = abs(float(s.angular_velocity[2])) / self.yaw_rate_scale
+            if self.tilt_rate_scale > 0.0:
+                spin += (abs(float(s.angular_velocity[0])) + abs(float(s.angular_velocity[1]))) / self.tilt_rate_scale
+            angular = min(1.0, max(-1.0, 1.0 - spin))
         at_rest = math.hypot(float(s.linear_velocity[0]), float(s.linear_velocity[1])) <= REST_SPEED
         throttle, steering = (float(v) for v in s.action)
         effort = -self.effort_weight * (throttle * throttle + 0.25 * steering * steering)

@@ -17,7 +17,6 @@ evaluation reward, episode reward and step reward.
 from __future__ import annotations
 
 import csv
-import io
 from pathlib import Path
 
 import numpy as np
@@ -85,14 +84,38 @@ class MetricsLog:
 
 def read_metrics(directory: str | Path) -> dict[str, dict[str, np.ndarray]]:
     """Every stream as columns: ``{"steps": {"step": array, "reward": array, ...}, ...}`` (NaN where empty)."""
-    directory = Path(directory)
-    streams: dict[str, dict[str, np.ndarray]] = {}
-    for stream, columns in STREAMS.items():
-        path = directory / f"{stream}.csv"
-        text = path.read_text(encoding="utf-8") if path.is_file() else ""
-        rows = list(csv.reader(io.StringIO(text)))[1:]
-        streams[stream] = {
-            name: np.array([float(row[i]) if row[i] else np.nan for row in rows], dtype=np.float64)
-            for i, name in enumerate(columns)
-        }
-    return streams
+    return MetricsTail(directory).read()
+
+
+class MetricsTail:
+    """Reads the rows appended to a run's streams since its last ``read``, as ``read_metrics`` gives them.
+
+    A flush rewrites a file as its old text plus new rows, so the rows past the bytes already read are the new
+    ones; a live viewer reads a long run's steps once each, not once per checkpoint.
+    """
+
+    def __init__(self, directory: str | Path) -> None:
+        self.directory = Path(directory)
+        self.offsets = dict.fromkeys(STREAMS, 0)
+
+    def read(self) -> dict[str, dict[str, np.ndarray]]:
+        """The new rows of every stream as columns (empty arrays where none came)."""
+        streams: dict[str, dict[str, np.ndarray]] = {}
+        for stream, columns in STREAMS.items():
+            path = self.directory / f"{stream}.csv"
+            data = b""
+            if path.is_file():
+                with path.open("rb") as f:
+                    f.seek(self.offsets[stream])
+                    data = f.read()
+            data = data[: data.rfind(b"\n") + 1]  # whole lines only
+            lines = data.decode("utf-8").splitlines()
+            if self.offsets[stream] == 0:
+                lines = lines[1:]  # the header
+            self.offsets[stream] += len(data)
+            rows = list(csv.reader(lines))
+            streams[stream] = {
+                name: np.array([float(row[i]) if row[i] else np.nan for row in rows], dtype=np.float64)
+                for i, name in enumerate(columns)
+            }
+        return streams

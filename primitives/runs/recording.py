@@ -33,7 +33,7 @@ import rerun.blueprint as rrb  # noqa: E402
 
 from primitives.runs.evaluation_trace import EvaluationTrace  # noqa: E402
 from primitives.runs.layout import RunLayout  # noqa: E402
-from primitives.runs.metrics import read_metrics  # noqa: E402
+from primitives.runs.metrics import MetricsTail  # noqa: E402
 from primitives.runs.rerun_scene import (  # noqa: E402
     OUTCOME_COLORS,
     TRAIL,
@@ -44,6 +44,8 @@ from primitives.runs.rerun_scene import (  # noqa: E402
     log_lidar,
     log_walls,
     map_view,
+    send_car_poses,
+    send_lidar,
 )
 
 TIMELINE = "step"
@@ -97,10 +99,13 @@ def blueprint(title: str = "training") -> rrb.Blueprint:
     )
 
 
-def log_run(rec: rr.RecordingStream, layout: RunLayout, after: int = -1) -> int:
-    """Log the run's metric rows and evaluations with a step past ``after``; returns the last step logged."""
+def log_run(rec: rr.RecordingStream, layout: RunLayout, after: int = -1, metrics: MetricsTail | None = None) -> int:
+    """Log the run's metric rows and evaluations with a step past ``after``; returns the last step logged.
+
+    ``metrics`` reads only the rows appended since its last call (a live recording's); without it every row
+    is read."""
     last = after
-    streams = read_metrics(layout.metrics)
+    streams = (metrics or MetricsTail(layout.metrics)).read()
     for entity, (stream, column) in SERIES.items():
         steps, values = streams[stream]["step"], streams[stream][column]
         keep = ~np.isnan(values) & (steps > after)
@@ -142,20 +147,25 @@ def log_evaluation(rec: rr.RecordingStream, trace: EvaluationTrace) -> None:
         return
     log_walls(rec, "evaluation/scene/walls", [_Box(c, h) for c, h in scene.get("walls", np.zeros((0, 2, 3)))])
     log_car_model(rec, "evaluation/scene/car", trace.parts)
-    for t in range(len(scene["car_position"])):
-        _at(rec, s + t + 1, s, t + 1)
-        log_car_pose(rec, "evaluation/scene/car", scene["car_position"][t], scene["car_orientation"][t], trace.parts,
-                     scene["part_poses"][t])
-        log_lidar(rec, "evaluation/scene/lidar", scene["lidar_origin"][t], scene["lidar_points"][t],
-                  scene["lidar_hit"][t])
-        if t == 0 or not np.allclose(scene["goal"][t], scene["goal"][t - 1]):
-            log_goal(rec, "evaluation/scene/goal", scene["goal"][t])
-        if (t + 1) % TRAIL_EVERY == 0 or t == len(scene["car_position"]) - 1:
-            rec.log("evaluation/scene/trail", rr.LineStrips3D([scene["car_position"][: t + 1]], colors=[TRAIL],
-                                                               radii=0.015))
-        rec.log("evaluation/reward/total", rr.Scalars(scene["reward"][t]))
-        for name, value in zip(trace.component_names, scene["components"][t], strict=True):
-            rec.log(f"evaluation/reward/{name}", rr.Scalars(value))
+    n = len(scene["car_position"])
+    indexes = _scene_times(s, np.arange(1, n + 1))
+    send_car_poses(rec, "evaluation/scene/car", indexes, scene["car_position"], scene["car_orientation"], trace.parts,
+                   scene["part_poses"])
+    send_lidar(rec, "evaluation/scene/lidar", indexes, scene["lidar_origin"], scene["lidar_points"],
+               scene["lidar_hit"])
+    moved = np.flatnonzero(np.r_[True, np.any(~np.isclose(scene["goal"][1:], scene["goal"][:-1]), axis=1)])
+    for k in moved:
+        _at(rec, s + k + 1, s, k + 1)
+        log_goal(rec, "evaluation/scene/goal", scene["goal"][k])
+    trail = np.unique(np.r_[np.arange(TRAIL_EVERY, n + 1, TRAIL_EVERY), n])  # the steps t it is re-logged at
+    rec.send_columns(
+        "evaluation/scene/trail", indexes=_scene_times(s, trail),
+        columns=rr.LineStrips3D.columns(strips=[scene["car_position"][:k] for k in trail],
+                                        colors=np.tile(TRAIL, (len(trail), 1)), radii=np.full(len(trail), 0.015)))
+    rec.send_columns("evaluation/reward/total", indexes=indexes, columns=rr.Scalars.columns(scalars=scene["reward"]))
+    for k, name in enumerate(trace.component_names):
+        rec.send_columns(f"evaluation/reward/{name}", indexes=indexes,
+                         columns=rr.Scalars.columns(scalars=scene["components"][:, k]))
 
 
 def write_recording(layout: RunLayout, path: str | Path | None = None) -> Path:
@@ -187,10 +197,11 @@ class LiveRecording:
             self.rec.connect_grpc(connect, default_blueprint=blueprint(layout.root.name))
         _setup(self.rec)
         self.sent = -1
+        self.metrics = MetricsTail(layout.metrics)
 
     def update(self, layout: RunLayout) -> None:
         """Send the metric rows and evaluations past the last step sent."""
-        self.sent = log_run(self.rec, layout, self.sent)
+        self.sent = log_run(self.rec, layout, self.sent, self.metrics)
 
     def close(self) -> None:
         """Flush and disconnect; a viewer that went away is not an error."""
@@ -221,6 +232,13 @@ def _stream(layout: RunLayout) -> rr.RecordingStream:
 
 def _setup(rec: rr.RecordingStream) -> None:
     rec.log("evaluation", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+
+
+def _scene_times(step: int, t: np.ndarray) -> list[rr.TimeColumn]:
+    """The three timelines of the evaluation at ``step``'s scene rows at its steps ``t`` (1-based)."""
+    t = np.asarray(t, dtype=np.int64)
+    return [rr.TimeColumn(TIMELINE, sequence=step + t), rr.TimeColumn(EVALUATION_TIMELINE, sequence=np.full(len(t), step)),
+            rr.TimeColumn(EVALUATION_STEP_TIMELINE, sequence=t)]
 
 
 def _at(rec: rr.RecordingStream, step: int, evaluation: int, evaluation_step: int = 0) -> None:

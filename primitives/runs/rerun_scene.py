@@ -79,6 +79,38 @@ def log_lidar(rec: rr.RecordingStream, path: str, origin, points: np.ndarray, hi
     rec.log(f"{path}/hits", rr.Points3D(points[hit], colors=HIT, radii=0.02))
 
 
+def send_car_poses(rec: rr.RecordingStream, path: str, indexes: Sequence[rr.TimeColumn], positions: np.ndarray,
+                   orientations: np.ndarray, parts: Sequence[CarPart] = (), part_poses: np.ndarray | None = None) -> None:
+    """``log_car_pose`` for a whole episode in one message per entity: row i at ``indexes``' i-th times.
+
+    ``positions`` is ``(n, 3)``, ``orientations`` ``(n, 4)`` xyzw and ``part_poses`` ``(n, parts, 7)``.
+    """
+    rec.send_columns(path, indexes=indexes, columns=rr.Transform3D.columns(
+        translation=positions, quaternion=orientations))
+    if part_poses is not None:
+        n = len(positions)
+        for k, part in enumerate(parts):
+            rec.send_columns(f"{path}/{part.name}", indexes=indexes, columns=rr.Transform3D.columns(
+                translation=part_poses[:, k, :3], quaternion=part_poses[:, k, 3:],
+                scale=np.broadcast_to(np.asarray(part.scale, dtype=np.float32), (n, 3))))
+
+
+def send_lidar(rec: rr.RecordingStream, path: str, indexes: Sequence[rr.TimeColumn], origins: np.ndarray,
+               points: np.ndarray, hits: np.ndarray) -> None:
+    """``log_lidar`` for a whole episode in one message per entity: ``origins`` ``(n, 3)``, ``points``
+    ``(n, rays, 3)``, ``hits`` ``(n, rays)``."""
+    n, rays = hits.shape
+    strips = np.stack([np.broadcast_to(origins[:, None, :], points.shape), points], axis=2).reshape(n * rays, 2, 3)
+    flat_hits = hits.reshape(-1)
+    rec.send_columns(f"{path}/rays", indexes=indexes, columns=rr.LineStrips3D.columns(
+        strips=strips, colors=np.where(flat_hits[:, None], HIT, MISS),
+        radii=np.full(n * rays, 0.004, dtype=np.float32)).partition(np.full(n, rays)))
+    count = int(flat_hits.sum())
+    rec.send_columns(f"{path}/hits", indexes=indexes, columns=rr.Points3D.columns(
+        positions=points[hits].reshape(count, 3), colors=np.tile(HIT, (count, 1)),
+        radii=np.full(count, 0.02, dtype=np.float32)).partition(hits.sum(axis=1)))
+
+
 def log_goal(rec: rr.RecordingStream, path: str, goal, radius: float | None = None) -> None:
     """The goal as a post at ``path`` and, given ``radius``, its ring at ``path/radius``."""
     rec.log(path, rr.Boxes3D(centers=[[goal[0], goal[1], 0.15]], half_sizes=[[0.08, 0.08, 0.15]], colors=[GOAL],

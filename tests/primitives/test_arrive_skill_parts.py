@@ -12,7 +12,7 @@ from composer.frames import step_frame, step_observation
 from envs import OBS_LAYOUT, OBS_SIZE, Situation
 from primitives.forward_to_goal import make_env
 from primitives.forward_to_goal.features import GoalBearingEncoder, GoalFrameEncoder, SteadyGoalBearingEncoder
-from primitives.forward_to_goal.objective import ArriveObjective
+from primitives.forward_to_goal.objective import ArriveObjective, ForwardToGoalObjective
 from primitives.learners.actor_file import load_actor, save_actor
 from primitives.learners.buffer import ReplayBuffer
 from primitives.learners.networks import Actor, Critic
@@ -220,3 +220,17 @@ def test_a_symmetric_actor_steers_the_mirror_image_of_its_steering_in_a_mirrored
 def test_a_symmetric_actor_needs_an_encoder_that_defines_its_mirror():
     with pytest.raises(ValueError, match="defines its mirror"):
         Actor(OBS_SIZE, 2, (32, 32), encoder="identity", symmetric=True)
+
+
+def test_the_thesis_angular_term_is_equation_4_inside_the_arrive_objective():
+    calm, rocking = _situation(yaw_rate=0.02, tilt=(0.01, -0.02)), _situation(yaw_rate=0.02, tilt=(0.1, -0.05))
+    thesis = ArriveObjective(angular_term="thesis")
+    assert thesis.reward(calm)[1]["angular_velocity"] == pytest.approx(1.0 - 0.05)
+    assert thesis.reward(rocking)[1]["angular_velocity"] == -1.0  # 0.17 rad/s summed is over 0.09
+    for s in (calm, rocking):
+        assert thesis.reward(s)[1]["angular_velocity"] == ForwardToGoalObjective().reward(s)[1]["angular_velocity"]
+    with pytest.raises(ValueError, match="yaw-ramp, thesis"):
+        ArriveObjective(angular_term="pitch")
+    env = make_env("training", reward="arrive", angular_term="thesis")
+    assert env.objective.angular_term == "thesis"
+    env.close()

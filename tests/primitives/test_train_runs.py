@@ -7,7 +7,7 @@ import shutil
 import numpy as np
 import pytest
 import torch
-from _rrd import entity_times, tracked_entities
+from _rrd import entity_times, entity_values, tracked_entities
 from _run_support import StopAt
 from rerun.chunk import RrdReader
 
@@ -98,6 +98,19 @@ def test_the_training_recording_shows_every_evaluations_behaviour_and_its_first_
                        "/evaluation/reward/total", "/evaluation/reward/arrival"):
             assert frames <= times[entity], (entity, step)
     assert "evaluation/scene/car" in tracked_entities(straight_run.recording)
+
+
+def test_the_scene_rows_hold_each_steps_pose_and_lidar_hits(straight_run):
+    step = 200
+    scene = EvaluationTrace.load(straight_run.evaluation_trace(step)).scene
+    poses = entity_values(straight_run.recording, "/evaluation/scene/car", "Transform3D:translation")
+    hits = entity_values(straight_run.recording, "/evaluation/scene/lidar/hits", "Points3D:positions")
+    rays = entity_values(straight_run.recording, "/evaluation/scene/lidar/rays", "LineStrips3D:strips")
+    for t in range(len(scene["car_position"])):
+        np.testing.assert_allclose(poses[step + t + 1][0], scene["car_position"][t], atol=1e-6)
+        np.testing.assert_allclose(np.array(hits[step + t + 1] or np.zeros((0, 3))).reshape(-1, 3),
+                                   scene["lidar_points"][t][scene["lidar_hit"][t]], atol=1e-6)
+        assert len(rays[step + t + 1]) == scene["lidar_hit"].shape[1]
 
 
 def test_a_live_update_sends_only_what_came_after_the_last_one(straight_run, tmp_path):
