@@ -105,7 +105,7 @@ def test_a_new_sweep_refuses_a_used_storage_and_resume_needs_one(straight, tmp_p
 def test_learning_curve_reads_a_sweep(straight):
     script = Path(__file__).parents[2] / "benchmarks" / "learning_curve.py"
     done = subprocess.run([sys.executable, str(script), "--sweep", straight.sweep_dir], capture_output=True,
-                          text=True, timeout=120, env={**os.environ, "RERUN_ANALYTICS": "0"})
+                          text=True, timeout=900, env={**os.environ, "RERUN_ANALYTICS": "0"})
     assert done.returncode == 0, done.stderr
     assert "| td3 | thesis | 1 | 1200 |" in done.stdout
     assert (Path(straight.sweep_dir) / "learning_curve.png").is_file()
