@@ -32,7 +32,6 @@ The format::
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +41,7 @@ from composer.task import Task, task_path
 from composer.task_steps import StepParser
 from composer.toml_check import is_number, is_pair
 from envs import WORLDS
+from primitives.toml_lines import load_toml
 
 _TOP = ("name", "description", "world", "guard", "switch", "step")
 _OVERRIDES = {"goal_distance": "range", "start": "pair", "start_jitter": "pair", "yaw_jitter": "number",
@@ -145,12 +145,7 @@ MAX_STEPS = 200
 
 def parse_task(text: str, source: str = "<task>", default_name: str = "task") -> Task:
     """Validate a task file's text; raises ``TaskError`` naming every bad line and the expected value."""
-    if len(text.encode("utf-8")) > MAX_TASK_BYTES:
-        raise TaskError(f"{source}: {len(text.encode('utf-8'))} bytes; a task file holds at most {MAX_TASK_BYTES}")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise TaskError(f"{source}: not valid TOML: {error}") from None
+    data = load_toml(text, source, MAX_TASK_BYTES, "a task file", TaskError)
     parser = _Parser(text, source)
     task = parser.parse(data, default_name)
     if parser.errors:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from composer.toml_lines import TomlLines
+from primitives.toml_lines import TomlLines
 
 
 def is_number(v: Any) -> bool:

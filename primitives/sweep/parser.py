@@ -33,14 +33,13 @@ The format (``sweeps/*.toml`` are examples)::
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from primitives.learners.catalog import LEARNERS, learner
 from primitives.registry import get_spec, primitive_names
 from primitives.sweep.config import GRID_KINDS, RANDOM_KINDS, SCHEDULERS, Dimension, SchedulerConfig, SweepConfig
-from primitives.sweep.toml_lines import SweepLines
+from primitives.toml_lines import TomlLines, load_toml
 
 _TOP = ("name", "primitive", "algos", "presets", "seeds", "num_samples", "overrides", "run", "search", "resources",
         "scheduler")
@@ -77,7 +76,7 @@ class _Parser:
     """Collects ``"SOURCE:LINE: message"`` errors while reading a sweep file's data."""
 
     def __init__(self, text: str, source: str) -> None:
-        self.source, self.lines, self.errors = source, SweepLines(text), []
+        self.source, self.lines, self.errors = source, TomlLines(text), []
 
     def error(self, path: tuple, message: str) -> None:
         self.errors.append(f"{self.source}:{self.lines.line(*path)}: {message}")
@@ -270,12 +269,7 @@ class _Parser:
 
 def parse_sweep(text: str, source: str = "<sweep>", default_name: str = "sweep") -> SweepConfig:
     """Validate a sweep file's text; raises ``SweepError`` naming every bad line and the expected value."""
-    if len(text.encode("utf-8")) > MAX_SWEEP_BYTES:
-        raise SweepError(f"{source}: {len(text.encode('utf-8'))} bytes; a sweep file holds at most {MAX_SWEEP_BYTES}")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise SweepError(f"{source}: not valid TOML: {error}") from None
+    data = load_toml(text, source, MAX_SWEEP_BYTES, "a sweep file", SweepError)
     parser = _Parser(text, source)
     sweep = parser.parse(data, default_name)
     if parser.errors or sweep is None:

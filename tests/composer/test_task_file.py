@@ -2,7 +2,7 @@ import pytest
 from _composer_support import task_toml
 
 from composer import TaskError, load_task, parse_task, shipped_tasks, transfer_task
-from composer.toml_lines import TomlLines
+from primitives.toml_lines import TomlLines
 
 GOOD = """name = "t"
 

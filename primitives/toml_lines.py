@@ -3,12 +3,13 @@
 A path is a tuple like ``("world", "name")`` or ``("step", 1, "until", "timeout")`` (array-of-tables
 entries and inline-array elements are counted from 0). The scanner understands table headers,
 ``[[array]]`` headers, ``key = value`` lines, dotted keys, inline tables and multi-line arrays,
-which is all the task format uses; ``line`` falls back to the nearest enclosing path it knows.
+which is all the task and sweep formats use; ``line`` falls back to the nearest enclosing path it knows.
 """
 
 from __future__ import annotations
 
 import re
+import tomllib
 
 _HEADER = re.compile(r"^\s*(\[\[?)\s*([^\]]+?)\s*\]\]?\s*$")
 _KEY = re.compile(r"^\s*([A-Za-z0-9_\-]+|\"[^\"]*\")((?:\s*\.\s*(?:[A-Za-z0-9_\-]+|\"[^\"]*\"))*)\s*=")
@@ -95,4 +96,15 @@ class TomlLines:
         return 1
 
 
-__all__ = ["TomlLines"]
+def load_toml(text: str, source: str, max_bytes: int, kind: str, error: type[Exception]) -> dict:
+    """``text`` parsed as TOML; ``error`` names ``source`` for a text over ``max_bytes`` or one that is not TOML."""
+    size = len(text.encode("utf-8"))
+    if size > max_bytes:
+        raise error(f"{source}: {size} bytes; {kind} holds at most {max_bytes}")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as decode_error:
+        raise error(f"{source}: not valid TOML: {decode_error}") from None
+
+
+__all__ = ["TomlLines", "load_toml"]
