@@ -7,6 +7,7 @@ from envs.layout import ACTION_SIZE, NUM_RAYS, OBS_LAYOUT, OBS_LIMIT, OBS_SIZE
 from envs.objective import Objective, Situation
 from envs.racecar import TOP_SPEED
 from envs.spaces import validate_action
+from envs.vector_env import DiffDriveVectorEnv
 from envs.worlds import WORLDS, Wall, World, get_world
 
 __all__ = [
@@ -19,6 +20,7 @@ __all__ = [
     "TOP_SPEED",
     "WORLDS",
     "DiffDriveEnv",
+    "DiffDriveVectorEnv",
     "Objective",
     "Situation",
     "TaskFrame",

@@ -45,7 +45,7 @@ class Arena:
         self.car = Racecar(p)
         self.ground = p.loadURDF("plane.urdf")
         self.movable_walls = MovableWalls(p) if movable_walls else None
-        self.walls = self._add_walls(walls)
+        self.walls = add_walls(p, walls)
         self._wall_bodies = frozenset(
             self.movable_walls.bodies if self.movable_walls else (() if self.walls is None else (self.walls,))
         )
@@ -102,16 +102,17 @@ class Arena:
         """Disconnect the client."""
         self.client.disconnect()
 
-    def _add_walls(self, walls: tuple[Wall, ...]) -> int | None:
-        """All walls as one static body with a compound shape (one contact query per substep)."""
-        if not walls:
-            return None
-        p = self.client
-        n = len(walls)
-        halves = [[w.half_extents[0], w.half_extents[1], w.height / 2] for w in walls]
-        centres = [[w.center[0], w.center[1], w.height / 2] for w in walls]
-        shape = p.createCollisionShapeArray([p.GEOM_BOX] * n, halfExtents=halves, collisionFramePositions=centres)
-        visual = p.createVisualShapeArray(
-            [p.GEOM_BOX] * n, halfExtents=halves, visualFramePositions=centres, rgbaColors=[_WALL_COLOR] * n
-        )
-        return p.createMultiBody(0, shape, visual, [0, 0, 0])
+
+def add_walls(client, walls: tuple[Wall, ...], origin: tuple[float, float] = (0.0, 0.0)) -> int | None:
+    """All ``walls`` as one static body with a compound shape (one contact query per substep), at ``origin``."""
+    if not walls:
+        return None
+    p = client
+    n = len(walls)
+    halves = [[w.half_extents[0], w.half_extents[1], w.height / 2] for w in walls]
+    centres = [[w.center[0], w.center[1], w.height / 2] for w in walls]
+    shape = p.createCollisionShapeArray([p.GEOM_BOX] * n, halfExtents=halves, collisionFramePositions=centres)
+    visual = p.createVisualShapeArray(
+        [p.GEOM_BOX] * n, halfExtents=halves, visualFramePositions=centres, rgbaColors=[_WALL_COLOR] * n
+    )
+    return p.createMultiBody(0, shape, visual, [origin[0], origin[1], 0])

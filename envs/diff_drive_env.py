@@ -9,6 +9,7 @@ import numpy as np
 
 from envs.arena import TIME_STEP, Arena
 from envs.car_parts import CarPart
+from envs.episode import draw_episode
 from envs.frame import TaskFrame
 from envs.layout import OBS_LAYOUT, OBS_SIZE
 from envs.lidar import Lidar
@@ -182,25 +183,15 @@ class DiffDriveEnv(gym.Env):
         super().reset(seed=seed)
         rng = self.np_random
         self.arena.restore()
-        if self.distribution is not None:
-            layout = self.layout = self.distribution.sample(rng)
-            self.arena.movable_walls.place(layout)
-            self.lidar.noise_std, self.lidar.dropout = layout.lidar_noise_std, layout.lidar_dropout
-            (x, y), yaw, goal_world = layout.start, layout.yaw, layout.goal
-            friction = layout.wheel_friction
-            self._frame = TaskFrame.toward((x, y), goal_world)
-            distance = math.hypot(goal_world[0] - x, goal_world[1] - y)
-        else:
-            x, y, yaw, distance = self.world.draw_start(rng)
-            low, high = self._friction_range
-            friction = low if low == high else float(rng.uniform(low, high))
-            self._frame = TaskFrame((x, y), math.pi / 2)
-        if options and "goal_distance" in options:
-            distance = float(options["goal_distance"])
-            if not (math.isfinite(distance) and distance > 0.0):
-                raise ValueError(f"options['goal_distance'] must be a positive number (m), got {distance}")
-        self.car.set_wheel_friction(friction)
-        self.car.place(x, y, yaw)
+        start = draw_episode(self.world, self.distribution, self._friction_range, rng, options)
+        self.layout = start.layout
+        if start.layout is not None:
+            self.arena.movable_walls.place(start.layout)
+            self.lidar.noise_std, self.lidar.dropout = start.layout.lidar_noise_std, start.layout.lidar_dropout
+        self._frame = start.frame
+        distance = start.goal_distance
+        self.car.set_wheel_friction(start.wheel_friction)
+        self.car.place(start.x, start.y, start.yaw)
         self._goals_reached = 0
         self.set_goal((0.0, distance))
         self._start_goal_distance = distance

@@ -117,3 +117,32 @@ def reframe_observation(obs: np.ndarray, frame: TaskFrame, goal_distance: float 
     if goal_distance is not None:
         out[..., OBS_LAYOUT["goal_distance"]] = goal_distance
     return out.astype(np.float32)
+
+
+class FrameBatch:
+    """One ``TaskFrame`` per car, stacked: the same transforms as ``TaskFrame``'s, for ``(n, ..., 3)`` arrays."""
+
+    def __init__(self, frames: list[TaskFrame]) -> None:
+        self._rotations = np.stack([f._world_to_frame for f in frames])  # (n, 3, 3)
+        self._inverse_yaws = np.stack([f._inverse_yaw for f in frames])  # (n, 4)
+        self._origins = np.stack([f.origin_xyz for f in frames])  # (n, 3)
+
+    def set(self, k: int, frame: TaskFrame) -> None:
+        """Car ``k``'s frame becomes ``frame``."""
+        self._rotations[k] = frame._world_to_frame
+        self._inverse_yaws[k] = frame._inverse_yaw
+        self._origins[k] = frame.origin_xyz
+
+    def vectors_to_frame(self, v: np.ndarray, cars=slice(None)) -> np.ndarray:
+        """World vectors ``(m, 3)`` or ``(m, r, 3)`` of the cars ``cars`` (indices), each in its own frame."""
+        return np.einsum("n...j,nij->n...i", v, self._rotations[cars])
+
+    def points_to_frame(self, p: np.ndarray, cars=slice(None)) -> np.ndarray:
+        """World points ``(m, 3)`` or ``(m, r, 3)`` of the cars ``cars``, each in its own frame."""
+        origins = self._origins[cars]
+        return self.vectors_to_frame(p - (origins if p.ndim == 2 else origins[:, None, :]), cars)
+
+    def quaternion_to_frame(self, q: np.ndarray, cars=slice(None)) -> np.ndarray:
+        """World orientations ``(m, 4)`` (x, y, z, w) of the cars ``cars``, each in its frame, with ``w >= 0``."""
+        out = _quat_multiply(self._inverse_yaws[cars], q)
+        return np.where(out[:, 3:4] < 0.0, -out, out)

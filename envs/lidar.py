@@ -74,11 +74,10 @@ class Lidar:
         )
         fraction = np.fromiter(map(_hit_fraction, results), dtype=np.float64, count=self.num_rays)
         if self.noise_std > 0.0 or self.dropout > 0.0:
-            fraction = self._corrupt(fraction, rng)
+            fraction = self.corrupt(fraction, rng)
         origin, orn = self._link_state(self._body, self._link)[:2]
         rotation = np.asarray(self._matrix(orn)).reshape(3, 3)
-        local = self._starts + fraction[:, None] * self._spans
-        return fraction, local @ rotation.T + origin
+        return fraction, self.hit_points(fraction, origin, rotation)
 
     def clearance_ahead(self) -> float:
         """Metres from the lidar straight along the nose to the nearest hit (``max_range`` if none).
@@ -93,7 +92,17 @@ class Lidar:
         )[0]
         return CLEARANCE_RAY_START + (self.max_range - CLEARANCE_RAY_START) * float(hit[2])
 
-    def _corrupt(self, fraction: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    @property
+    def local_rays(self) -> tuple[np.ndarray, np.ndarray]:
+        """The fan's ray starts ``(num_rays, 3)`` and their spans (end - start) in the lidar link's frame."""
+        return self._starts, self._spans
+
+    def hit_points(self, fraction: np.ndarray, origin, rotation: np.ndarray) -> np.ndarray:
+        """World hit points ``(num_rays, 3)`` of ``fraction`` along the fan from a link at ``origin``, ``rotation``."""
+        return (self._starts + fraction[:, None] * self._spans) @ rotation.T + origin
+
+    def corrupt(self, fraction: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """``fraction`` with this lidar's range noise and dropout, drawn from ``rng`` (noise, then dropout)."""
         span = self.max_range - self.min_range
         hit = fraction < 1.0
         if self.noise_std > 0.0:

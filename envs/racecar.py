@@ -39,11 +39,11 @@ REST_HEIGHT = 0.051
 
 
 class Racecar:
-    """One racecar in one PyBullet client."""
+    """One racecar in one PyBullet client, loaded at rest at ``origin`` (x, y) facing world +x."""
 
-    def __init__(self, client) -> None:
+    def __init__(self, client, origin: tuple[float, float] = (0.0, 0.0)) -> None:
         self._p = client
-        self.body = client.loadURDF(URDF, [0.0, 0.0, REST_HEIGHT], [0, 0, 0, 1])
+        self.body = client.loadURDF(URDF, [origin[0], origin[1], REST_HEIGHT], [0, 0, 0, 1])
         for joint in range(client.getNumJoints(self.body)):
             client.setJointMotorControl2(self.body, joint, client.VELOCITY_CONTROL, targetVelocity=0, force=0)
         for parent, child, ratio, aux in _GEARS:

@@ -173,8 +173,11 @@ _PARKED = 500.0  # an absent wall stands this far away, beyond the lidar's 8 m
 class MovableWalls:
     """Four static boxes (left, right, back, front) placed anew at each reset to realise a layout."""
 
-    def __init__(self, client) -> None:
+    def __init__(self, client, origin: tuple[float, float] = (0.0, 0.0)) -> None:
         self._p = client
+        self._origin = origin
+        """World (x, y) of the arena's own origin: every position below is relative to it."""
+        ox, oy = origin
         color = [0.55, 0.55, 0.6, 1]
         side = [_THICK, _SIDE_HALF_LENGTH, _HEIGHT / 2]
         cross = [_CROSS_HALF_WIDTH, _THICK, _HEIGHT / 2]
@@ -183,7 +186,7 @@ class MovableWalls:
                 0,
                 client.createCollisionShape(client.GEOM_BOX, halfExtents=half),
                 client.createVisualShape(client.GEOM_BOX, halfExtents=half, rgbaColor=color),
-                [_PARKED + 20.0 * i, _PARKED, _HEIGHT / 2],
+                [ox + _PARKED + 20.0 * i, oy + _PARKED, _HEIGHT / 2],
             )
             for i, half in enumerate((side, side, cross, cross))
         )
@@ -198,9 +201,10 @@ class MovableWalls:
             (0.0, -BACK_GAP - _THICK) if layout.back_wall else None,
             (0.0, layout.front_wall + _THICK) if layout.front_wall is not None else None,
         ]
+        ox, oy = self._origin
         for i, (body, xy) in enumerate(zip(self.bodies, where, strict=True)):
             x, y = xy if xy is not None else (_PARKED + 20.0 * i, _PARKED)
-            self._p.resetBasePositionAndOrientation(body, [x, y, z], [0, 0, 0, 1])
+            self._p.resetBasePositionAndOrientation(body, [ox + x, oy + y, z], [0, 0, 0, 1])
 
 
 VARIED = WorldDistribution(

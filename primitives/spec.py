@@ -83,6 +83,9 @@ class PrimitiveSpec:
             composed task, whatever reward its version trained on; None: the task env's own.
         extra_worlds: more worlds (or world distributions) it may train in (``train --world``), beyond
             its training, preset and transfer worlds.
+        make_vector_env: ``make_vector_env(num_envs, world, max_episode_steps=..., autoreset_mode=..., **kwargs)
+            -> gymnasium.vector.VectorEnv``: ``num_envs`` of its env in one simulator (``make_vector``); None
+            if it has none.
     """
 
     name: str
@@ -109,6 +112,7 @@ class PrimitiveSpec:
     baseline: Callable[[], Any] | None = None
     measure: Callable[[], Any] | None = None
     extra_worlds: tuple[str, ...] = ()
+    make_vector_env: Callable[..., gym.vector.VectorEnv] | None = None
 
     def run_setup(
         self,
@@ -138,3 +142,16 @@ class PrimitiveSpec:
         env = self.make_env(world or self.train_world, **kwargs)
         steps = self.max_episode_steps if max_episode_steps is None else int(max_episode_steps)
         return gym.wrappers.TimeLimit(env, max_episode_steps=steps)
+
+    def make_vector(self, num_envs: int, world: str | None = None, max_episode_steps: int | None = None,
+                    autoreset_mode: str = "NextStep", **kwargs) -> gym.vector.VectorEnv:
+        """``num_envs`` of the primitive's env in ``world`` in one simulator (``envs.DiffDriveVectorEnv``).
+
+        Car k of ``reset(seed=s)`` is ``make(world)`` reset with seed ``s + k``; ``autoreset_mode`` is one of
+        gymnasium's ``AutoresetMode`` values. A primitive without ``make_vector_env`` raises ValueError.
+        """
+        if self.make_vector_env is None:
+            raise ValueError(f"primitive {self.name!r} has no vectorised env; use make() per world")
+        steps = self.max_episode_steps if max_episode_steps is None else int(max_episode_steps)
+        return self.make_vector_env(num_envs, world or self.train_world, max_episode_steps=steps,
+                                    autoreset_mode=autoreset_mode, **kwargs)

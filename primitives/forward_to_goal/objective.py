@@ -90,14 +90,14 @@ class ArriveObjective(Objective):
     | ``reward_linear_velocity``  | (3)      | 2 - 4 abs(v - v*) / top speed, clipped             | [-2, 2]      |
     | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / s_yaw - tilt / s_tilt, clipped | [-1, 1]      |
     |                             | (4) same | with ``angular_term = "thesis"``: equation 4       | [-1, 1]      |
-    | ``reward_effort``           | new      | -w (throttle^2 + steering^2 / 4), w ``effort_weight`` | [-1.25 w, 0] |
+    | ``reward_effort``           | new      | -w (throttle^2 + steering^2 / 4) - k abs(steering)  | [-1.25 w - k, 0] |
     | ``reward_arrival``          | new      | b (1 - d / r)^p at rest within r, else 0           | [0, b]       |
     | ``reward_crash``            | new      | -``collision_penalty`` on the step of a collision  | [-c, 0]      |
     | reward                      | (5)      | sum of the seven / 5                               |              |
 
-    "At rest" is speed <= ``REST_SPEED``; b is ``arrival_bonus``, p ``arrival_precision``; s_yaw is
-    ``yaw_rate_scale``; tilt is abs(roll rate) + abs(pitch rate) and s_tilt ``tilt_rate_scale`` (0, the
-    default, leaves tilting uncharged).
+    "At rest" is speed <= ``REST_SPEED``; w is ``effort_weight``, k ``steering_cost``; b is ``arrival_bonus``,
+    p ``arrival_precision``; s_yaw is ``yaw_rate_scale``; tilt is abs(roll rate) + abs(pitch rate) and s_tilt
+    ``tilt_rate_scale`` (0, the default, leaves tilting uncharged).
 
     Its goal feature (``obs[7]``) is the planar distance signed: negative once the car is past the
     goal along the task frame's +y (``goal_feature_kind = "signed-distance"``).
@@ -123,7 +123,9 @@ class ArriveObjective(Objective):
       ``arrival_precision`` > 0 it grows toward the goal's centre (the closeness term alone pays
       little for the last decimetres of a long approach).
     - effort: a control cost, so that a car at rest holds still instead of dithering between full
-      throttle forward and back.
+      throttle forward and back. ``steering_cost`` charges steering by its size, not its square, so a
+      small correction costs about as much per unit as a large one: the actors' steady small corrections
+      (0.006-0.04 a step, the scripted controller's 0.001) roll the chassis, which equation 4 charges.
     - ``stop_clearance``: with v* toward the goal alone, a car whose goal lies behind a wall is told to
       drive at full speed into it: standing before the wall earns -2 a step on (3), so driving on and
       ending the episode scores better than stopping. With the wall in v*, (3) pays for slowing to a
@@ -139,6 +141,7 @@ class ArriveObjective(Objective):
     arrival_precision: float = 1.0
     approach_time: float = 0.6
     effort_weight: float = 0.0
+    steering_cost: float = 0.0
     yaw_rate_scale: float = 1.0
     tilt_rate_scale: float = 0.0
     goal_radius: float = 0.5
@@ -175,6 +178,7 @@ class ArriveObjective(Objective):
         at_rest = math.hypot(float(s.linear_velocity[0]), float(s.linear_velocity[1])) <= REST_SPEED
         throttle, steering = (float(v) for v in s.action)
         effort = -self.effort_weight * (throttle * throttle + 0.25 * steering * steering)
+        effort -= self.steering_cost * abs(steering)
         arrival = 0.0
         if s.goal_reached and at_rest:
             arrival = self.arrival_bonus * max(0.0, 1.0 - distance / self.goal_radius) ** self.arrival_precision

@@ -5,7 +5,7 @@ from __future__ import annotations
 from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
 from envs.lidar import SENSOR as LIDAR_SENSOR
 from primitives.forward_to_goal.controller import GoalSeekingController
-from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env
+from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env, make_vector_env
 from primitives.forward_to_goal.objective import ForwardToGoalObjective
 from primitives.forward_to_goal.presets import PRESETS, TRAINING
 from primitives.outcome import REST_SPEED
@@ -24,6 +24,7 @@ SPEC = register_primitive(
         name="forward-to-goal",
         description="Drive forward along the task frame's +y to a goal ahead without touching a wall.",
         make_env=make_env,
+        make_vector_env=make_vector_env,
         train_world="training",
         transfer_worlds=("dynamic-goal", "boundary-free", "continuous-path"),
         gym_ids=GYM_IDS,

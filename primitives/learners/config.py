@@ -27,7 +27,7 @@ class LearnerConfig(Hyperparameters):
     added_fields: ClassVar[dict[str, Any]] = {
         "warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
         "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
-        "symmetric_actor": False, "prior_bc_weight": 0.0,
+        "symmetric_actor": False, "prior_bc_weight": 0.0, "num_envs": 1, "updates_per_step": 1.0,
     }
 
     seed: int = hyperparameter(0, "seed of every random stream: networks, exploration, replay sampling, the env (SEED)")
@@ -88,6 +88,13 @@ class LearnerConfig(Hyperparameters):
     normalize_obs: bool = hyperparameter(
         False, "running mean/std observation normalisation, kept inside the actor (so exports take raw obs)"
     )
+    num_envs: int = hyperparameter(
+        1, "cars collecting at once, in one simulator (envs.DiffDriveVectorEnv); 1: the single-car env and loop"
+    )
+    updates_per_step: float = hyperparameter(
+        1.0, "gradient updates per env step (per car): each step of num_envs cars runs num_envs x this, the "
+        "fraction carried over"
+    )
     eval_every: int = hyperparameter(5_000, "environment steps between deterministic evaluations (EVAL_FREQUENCY)")
     eval_episodes: int = hyperparameter(10, "episodes per evaluation (section 5.1)")
     matmul_dtype: str = hyperparameter(
@@ -97,7 +104,7 @@ class LearnerConfig(Hyperparameters):
     keep_checkpoints: int = hyperparameter(2, "how many of the newest checkpoints to keep on disk")
 
     def __post_init__(self) -> None:
-        for name in ("total_steps", "buffer_size", "batch_size", "policy_delay", "n_critics", "eval_every",
+        for name in ("total_steps", "buffer_size", "batch_size", "policy_delay", "n_critics", "num_envs", "eval_every",
                      "eval_episodes", "torch_threads", "keep_checkpoints"):
             _check(name, getattr(self, name), getattr(self, name) >= 1, ">= 1")
         _check("learning_starts", self.learning_starts, self.learning_starts >= 0, ">= 0")
@@ -119,6 +126,8 @@ class LearnerConfig(Hyperparameters):
         _check("warmup", self.warmup, self.warmup in WARMUPS, f"one of {WARMUPS}")
         _check("prior_fraction", self.prior_fraction, 0.0 <= self.prior_fraction < 1.0, "in [0, 1)")
         _check("prior_bc_weight", self.prior_bc_weight, self.prior_bc_weight >= 0.0, ">= 0")
+        _check("updates_per_step", self.updates_per_step,
+               math.isfinite(self.updates_per_step) and self.updates_per_step > 0.0, "a finite number > 0")
         if self.prior_bc_weight > 0.0:
             _check("prior_bc_weight", self.prior_bc_weight, self.warmup == "scripted" and self.prior_fraction > 0.0,
                    "0 unless warmup is scripted and prior_fraction > 0 (it clones the scripted warm-up's actions)")

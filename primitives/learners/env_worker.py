@@ -65,63 +65,51 @@ class LocalEnv:
         self.env.close()
 
 
-def _serve(conn, parent_end, config: dict[str, Any]) -> None:
+def _serve(conn, parent_end, local: type, config: dict[str, Any]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and closes the pipe
     parent_end.close()  # so that the parent's exit, however it happens, ends ``recv`` with EOFError
-    env = LocalEnv(RunConfig.from_dict(config))
+    worker = local(RunConfig.from_dict(config))
     try:
         while True:
-            command, arg = conn.recv()
-            if command == "step":
-                env.step_async(arg)
-                conn.send(env.step_wait())
-            elif command == "reset":
-                conn.send(env.reset(arg))
-            elif command == "rng_state":
-                conn.send(env.rng_state())
-            elif command == "set_rng_state":
-                conn.send(env.set_rng_state(arg))
-            elif command == "close":
+            command, args = conn.recv()
+            if command == "close":
                 break
+            if command == "step":
+                worker.step_async(args)
+                conn.send(worker.step_wait())
+            else:
+                conn.send(getattr(worker, command)(*args))
     except EOFError:
         pass
     finally:
-        env.close()
+        worker.close()
 
 
-class SubprocessEnv:
-    """The run's env in a forked child process (it builds its own env; it runs no torch)."""
+class ChildWorker:
+    """A ``local`` worker (``LocalEnv``, ``LocalFleet``) built and driven in a forked child process (no torch there).
 
-    def __init__(self, config: RunConfig) -> None:
+    ``step_async`` sends the action(s) at once and ``step_wait`` receives the result; every other method is a
+    round trip (``_call``).
+    """
+
+    def __init__(self, local: type, config: RunConfig) -> None:
         context = mp.get_context("fork")
         self._conn, child = context.Pipe()
-        self._process = context.Process(target=_serve, args=(child, self._conn, config.to_dict()), daemon=True)
+        self._process = context.Process(target=_serve, args=(child, self._conn, local, config.to_dict()), daemon=True)
         self._process.start()
         child.close()
 
-    def _call(self, command: str, arg: Any = None) -> Any:
-        self._conn.send((command, arg))
+    def _call(self, command: str, *args: Any) -> Any:
+        self._conn.send((command, args))
         return self._conn.recv()
-
-    def reset(self, seed: int | None) -> np.ndarray:
-        """Start an episode (``seed`` only for the run's first); returns its first observation."""
-        return self._call("reset", seed)
 
     def step_async(self, action: np.ndarray) -> None:
-        """Send ``action``; the child steps while this process goes on."""
+        """Send the action(s); the child steps while this process goes on."""
         self._conn.send(("step", action))
 
-    def step_wait(self) -> StepResult:
+    def step_wait(self) -> Any:
         """The result of the step sent by ``step_async``."""
         return self._conn.recv()
-
-    def rng_state(self) -> dict[str, Any]:
-        """The env's ``np_random`` state."""
-        return self._call("rng_state")
-
-    def set_rng_state(self, state: dict[str, Any]) -> None:
-        """Restore the env's ``np_random`` state."""
-        self._call("set_rng_state", state)
 
     def close(self) -> None:
         """Stop the child."""
@@ -133,3 +121,22 @@ class SubprocessEnv:
         if self._process.is_alive():
             self._process.terminate()
         self._conn.close()
+
+
+class SubprocessEnv(ChildWorker):
+    """The run's env in a forked child process (it builds its own env; it runs no torch)."""
+
+    def __init__(self, config: RunConfig) -> None:
+        super().__init__(LocalEnv, config)
+
+    def reset(self, seed: int | None) -> np.ndarray:
+        """Start an episode (``seed`` only for the run's first); returns its first observation."""
+        return self._call("reset", seed)
+
+    def rng_state(self) -> dict[str, Any]:
+        """The env's ``np_random`` state."""
+        return self._call("rng_state")
+
+    def set_rng_state(self, state: dict[str, Any]) -> None:
+        """Restore the env's ``np_random`` state."""
+        self._call("set_rng_state", state)

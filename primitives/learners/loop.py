@@ -81,10 +81,16 @@ class _EpisodeTally:
 class OffPolicyTrainer:
     """One run of the shared loop; build it with ``create`` (a new run) or ``resume`` (an old one).
 
+    A config with ``num_envs`` > 1 (or ``updates_per_step`` other than 1) builds the many-car
+    ``primitives.learners.fleet_loop.FleetTrainer`` instead.
+
     With ``async_env`` the training env steps in a child process while the update runs (same
     results, faster on two or more cores). Building one seeds python's, numpy's and torch's global
     generators with the run's seed (and a resume puts back their checkpointed states).
     """
+
+    replays_episodes = False
+    """Whether a checkpoint may hold episodes in progress, replayed on resume (``FleetTrainer``)."""
 
     def __init__(self, config: RunConfig, run_dir: str | Path, *, async_env: bool = False) -> None:
         self.config, self.layout, self.hp = config, RunLayout(Path(run_dir)), config.hyperparameters
@@ -134,7 +140,7 @@ class OffPolicyTrainer:
         layout = RunLayout(Path(run_dir))
         lock = claim_new_run(layout)
         try:
-            trainer = cls(config, layout.root, async_env=async_env)
+            trainer = _trainer_class(cls, config)(config, layout.root, async_env=async_env)
         except BaseException:
             lock.abandon()
             raise
@@ -151,7 +157,7 @@ class OffPolicyTrainer:
         try:
             config = read_resumable_config(layout, RunConfig)
             blob = load_latest_checkpoint(layout, config.to_dict())
-            trainer = cls(config, layout.root, async_env=async_env)
+            trainer = _trainer_class(cls, config)(config, layout.root, async_env=async_env)
             trainer.lock = lock
             if blob is not None:
                 trainer._restore(blob)
@@ -169,7 +175,7 @@ class OffPolicyTrainer:
         self.algorithm.load_state_dict(blob["algorithm"])
         self.chunks = load_replay(self.layout, blob, self.buffer)
         restore_rng(blob["rng"], self._streams())
-        self.env.set_rng_state(blob["rng"]["env"])
+        self._set_env_rng_state(blob["rng"]["env"])
         self.step = self.checkpoint_step = int(blob["step"])
         loop = blob["loop"]
         self.episode, self.seeded = int(loop["episode"]), bool(loop["seeded"])
@@ -178,6 +184,22 @@ class OffPolicyTrainer:
 
     def _streams(self) -> dict[str, np.random.Generator]:
         return {"loop": self.rng}
+
+    def _env_rng_state(self) -> Any:
+        return self.env.rng_state()
+
+    def _set_env_rng_state(self, state: Any) -> None:
+        self.env.set_rng_state(state)
+
+    def _evaluation_due(self) -> bool:
+        return self.step % self.hp.eval_every == 0
+
+    def _checkpoint_allowed(self) -> bool:
+        """The episode-boundary rule: no episode in progress."""
+        return self._obs is None
+
+    def _extra_loop_state(self) -> dict[str, Any]:
+        return {}
 
     # -- the loop ------------------------------------------------------------------------------
     def run(self, *, progress: bool = True, callback: Callable[[OffPolicyTrainer], None] | None = None) -> dict:
@@ -191,9 +213,9 @@ class OffPolicyTrainer:
             try:
                 while self.step < hp.total_steps:
                     self._train_step()
-                    if self.step % hp.eval_every == 0:
+                    if self._evaluation_due():
                         self._evaluate()
-                    if self._obs is None and self.checkpoint_due:
+                    if self.checkpoint_due and self._checkpoint_allowed():
                         self._checkpoint()
                     if progress:
                         self._show(bar)
@@ -285,15 +307,16 @@ class OffPolicyTrainer:
         payload = {
             "config": self.config.to_dict(),
             "step": self.step,
-            "in_episode": self._obs is not None,
+            "in_episode": self._obs is not None and not self.replays_episodes,
             "algorithm": self.algorithm.state_dict(),
-            "rng": {**capture_rng(self._streams()), "env": self.env.rng_state()},
+            "rng": {**capture_rng(self._streams()), "env": self._env_rng_state()},
             "loop": {
                 "episode": self.episode,
                 "seeded": self.seeded,
                 "recent": list(self.recent),
                 "best": self.best,
                 "last_evaluation": self.last_evaluation,
+                **self._extra_loop_state(),
             },
         }
         self.chunks = save_checkpoint(self.layout, payload, self.buffer, self.chunks, self.hp.keep_checkpoints)
@@ -313,6 +336,12 @@ class OffPolicyTrainer:
     def write_report(self) -> None:
         """Plots and the Rerun recording of the run's metrics."""
         finish_report(self.layout)
+
+def _trainer_class(cls: type[OffPolicyTrainer], config: RunConfig) -> type[OffPolicyTrainer]:
+    from primitives.learners.fleet_loop import FleetTrainer, needs_fleet
+
+    return FleetTrainer if cls is OffPolicyTrainer and needs_fleet(config) else cls
+
 
 def train(
     config: RunConfig,
