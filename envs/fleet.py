@@ -69,8 +69,8 @@ class Fleet:
             p.loadURDF("plane.urdf", origin.tolist())
         self.movable_walls = [MovableWalls(p, o) for o in xy] if movable_walls else None
         fixed = [add_walls(p, walls, o) for o in xy] if not movable_walls else [None] * num_cars
-        self._walls = [frozenset(w.bodies) for w in self.movable_walls] if movable_walls else [
-            frozenset(() if body is None else (body,)) for body in fixed]
+        self._walls = [tuple(w.bodies) for w in self.movable_walls] if movable_walls else [
+            () if body is None else (body,) for body in fixed]
         self.lidars = [Lidar(p, car.body, car.lidar_link) for car in self.cars]
         for _ in range(SETTLE_STEPS):
             p.stepSimulation()
@@ -109,12 +109,12 @@ class Fleet:
         for car, (throttle, steering) in zip(self.cars, actions.tolist(), strict=True):
             car.apply_action(throttle, steering)
         collided = np.zeros(self.num_cars, dtype=bool)
+        touching = self._contact_points
         for _ in range(substeps):
             self._step_simulation()
             for k, (car, walls) in enumerate(zip(self.cars, self._walls, strict=True)):
-                if walls and not collided[k]:
-                    collided[k] = any(c[2] in walls and c[8] <= CONTACT_TOLERANCE
-                                      for c in self._contact_points(car.body))
+                if not collided[k]:  # one query per wall body: the ground's many contacts are never listed
+                    collided[k] = any(c[8] <= CONTACT_TOLERANCE for wall in walls for c in touching(car.body, wall))
         return collided
 
     def base_states(self, cars: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -137,7 +137,7 @@ class Fleet:
         rotation = _rotation_matrices(np.array([link[1] for link in links]))
         starts = np.einsum("rj,nij->nri", self._ray_starts, rotation) + origin[:, None, :]
         ends = np.einsum("rj,nij->nri", self._ray_ends, rotation) + origin[:, None, :]
-        starts, ends = starts.reshape(-1, 3).tolist(), ends.reshape(-1, 3).tolist()
+        starts, ends = starts.reshape(-1, 3), ends.reshape(-1, 3)  # arrays: PyBullet reads them faster than lists
         results = []
         for i in range(0, len(starts), MAX_RAYS_PER_BATCH):
             results += self._ray_test_batch(starts[i:i + MAX_RAYS_PER_BATCH], ends[i:i + MAX_RAYS_PER_BATCH])

@@ -52,14 +52,17 @@ class DiffDriveVectorEnv(VectorEnv):
 
     ## Equivalence with ``DiffDriveEnv``
     Car k draws its episode from its seed exactly as ``DiffDriveEnv`` does (``envs.episode.draw_episode``):
-    same start, goal, frame, walls, lidar noise and grip. Its trajectory under the same actions is the
-    same physics but not the same floating-point numbers, and this contact-rich simulation amplifies
-    the difference: ``DiffDriveEnv`` resets by restoring a saved world, contact caches included, which
-    a world shared by many cars cannot do for one car; here a reset puts the car's base and joints at
-    their settled values and its wheels' cached contacts are rebuilt by the next step. And arena k
-    stands ``envs.fleet.ARENA_SPACING`` x k metres out, which changes the rounding of every contact.
-    Either difference alone (1e-14 m) grows to centimetres per second within one env step. What holds
-    exactly: a car's reset and actions leave every other car's trajectory bit for bit unchanged.
+    same start, goal, frame, walls, lidar noise and grip, and a reset puts its base and joints where
+    ``DiffDriveEnv``'s restored world has them.
+    - Car 0, whose arena stands at the world origin, follows ``DiffDriveEnv`` bit for bit under the same
+      seed and actions, autoresets included.
+    - Car k > 0 starts within 1e-14 m of it (arena k stands ``envs.fleet.ARENA_SPACING`` x k metres out,
+      which changes the rounding of every contact), and this contact-rich simulation grows that into
+      centimetres over an episode: with the scripted controller, 2-11 cm apart after 400 steps, the same
+      outcome, final distances to the goal within 0.01 m. Neither bit for bit nor within 1e-6.
+    - Exact, for every car: an episode depends only on its car's seed (or generator state) and actions,
+      not on what the car did before nor on what the other cars do; a car's reset leaves every other
+      car's trajectory unchanged.
 
     ## Arguments
     | Parameter          | Default      | Description                                          |
@@ -73,7 +76,7 @@ class DiffDriveVectorEnv(VectorEnv):
     | ``autoreset_mode`` | ``NEXT_STEP``| see above                                            |
 
     ## Version History
-    - v1: initial version (the single-car env's v1 trajectories, in distribution).
+    - v1: initial version (``DiffDriveEnv`` v1's episodes: car 0's bit for bit, the others' as above).
     """
 
     def __init__(
@@ -187,7 +190,7 @@ class DiffDriveVectorEnv(VectorEnv):
             elif s.goal_reached:
                 self._goals_reached[k] = max(self._goals_reached[k], 1)
         self._elapsed += ~resetting
-        truncated = (self._elapsed >= self.max_episode_steps) & ~terminated & ~resetting
+        truncated = (self._elapsed >= self.max_episode_steps) & ~resetting  # as TimeLimit: with terminated too
         info["goals_reached"] = self._goals_reached.copy()
         for name, values in components.items():
             info[name] = values
@@ -267,7 +270,9 @@ class DiffDriveVectorEnv(VectorEnv):
                 out[f"_{key}"] = info[f"_{key}"]
             else:  # reward components: the new episodes have none yet
                 out[key], out[f"_{key}"] = value, ~done
-        out.update({"final_obs": obs, "_final_obs": done.copy(), "final_info": info, "_final_info": done.copy()})
+        final_info = {key: (done.copy() if key.startswith("_") else value) for key, value in info.items()}
+        out.update({"final_obs": obs, "_final_obs": done.copy(), "final_info": final_info,
+                    "_final_info": done.copy()})
         return out_obs, out
 
     def _observe(self, cars: np.ndarray, collided: np.ndarray, actions: np.ndarray

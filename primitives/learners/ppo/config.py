@@ -9,8 +9,9 @@ from typing import Any, ClassVar
 
 from primitives.learners.hyperparameters import Hyperparameters, check, hyperparameter
 
-VECTORIZATIONS = ("auto", "sync", "async")
-"""How the worlds are stepped: chosen by the machine, in this process, or one subprocess per world."""
+VECTORIZATIONS = ("auto", "sync", "async", "fleet")
+"""How the worlds are stepped: chosen by the machine, single envs in this process, single envs one subprocess
+each, or all cars in one PyBullet world (``DiffDriveVectorEnv``; ``primitives.learners.ppo.vec_env``)."""
 SCHEDULES = ("adaptive", "fixed")
 """Learning-rate schedules of rsl-rl-lib's PPO."""
 ACTIVATIONS = ("elu", "relu", "tanh", "selu", "gelu", "swish")
@@ -40,7 +41,11 @@ class PPOConfig(Hyperparameters):
     )
     vectorization: str = hyperparameter(
         "auto",
-        "sync (one process), async (a subprocess per world) or auto (async when cores outnumber worlds); same numbers",
+        "sync (one process), async (a subprocess per world), fleet (every car in one PyBullet world, "
+        "DiffDriveVectorEnv) or auto (async when cores outnumber worlds, else sync); sync and async give the same "
+        "numbers, fleet the same first observations and the same episodes in distribution. The presets keep auto: "
+        "with 4 worlds on 2 cores fleet collected 0.54-1.03x sync's steps/s (benchmarks/ppo_collection.py), "
+        "physics dominating the step",
     )
     num_steps_per_env: int = hyperparameter(256, "steps collected per world per iteration (the rollout length)")
     num_learning_epochs: int = hyperparameter(5, "passes over each rollout")
@@ -120,11 +125,19 @@ class PPOConfig(Hyperparameters):
         """Iterations between evaluations (at least 1)."""
         return max(1, round(self.eval_every / self.steps_per_iteration))
 
-    def use_subprocesses(self) -> bool:
-        """Whether the worlds run in subprocesses (``vectorization``; "auto": when cores outnumber worlds)."""
+    def vector_kind(self) -> str:
+        """How ``make_world_vec_env`` steps the worlds: "sync", "async" or "fleet".
+
+        "auto" is "async" when cores outnumber worlds, else "sync" (it never picks "fleet", which needs a
+        primitive with a vectorised env).
+        """
         if self.vectorization == "auto":
-            return 1 < self.num_envs < (os.cpu_count() or 1)
-        return self.vectorization == "async"
+            return "async" if 1 < self.num_envs < (os.cpu_count() or 1) else "sync"
+        return self.vectorization
+
+    def use_subprocesses(self) -> bool:
+        """Whether the worlds run in subprocesses (``vector_kind() == "async"``)."""
+        return self.vector_kind() == "async"
 
     # -- rsl-rl-lib ------------------------------------------------------------------------------
     def runner_cfg(self, actor_class: type, distribution_class: type, algorithm_class: type,

@@ -129,7 +129,7 @@ class PPOTrainer:
         self.eval_seeds = evaluation_seeds(hp.seed, hp.eval_episodes)
         self.env = make_world_vec_env(
             config.primitive, hp.num_envs, world=config.world, max_episode_steps=config.max_episode_steps,
-            seed=hp.seed + 7919 * self.iterations, subprocesses=hp.use_subprocesses(), env_kwargs=config.env_kwargs,
+            seed=hp.seed + 7919 * self.iterations, vectorization=hp.vector_kind(), env_kwargs=config.env_kwargs,
             listener=self._on_step,
         )
         self.eval_env = WorldFactory(config.primitive, config.world, config.max_episode_steps, config.env_kwargs)()

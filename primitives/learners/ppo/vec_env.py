@@ -1,4 +1,12 @@
-"""N copies of a primitive's world as rsl-rl-lib's ``VecEnv``, stepped by gymnasium's vector envs.
+"""N copies of a primitive's world as rsl-rl-lib's ``VecEnv``, stepped by one gymnasium vector env.
+
+The worlds underneath (``VECTOR_KINDS``): N single-car envs in gymnasium's ``SyncVectorEnv``
+("sync") or ``AsyncVectorEnv`` ("async", one subprocess per world), or N cars in ONE PyBullet world,
+the primitive's ``DiffDriveVectorEnv`` ("fleet", ``PrimitiveSpec.make_vector``). All three meet the
+same contract below; world i starts from seed ``seed + i`` in each, so their first observations agree
+(to 1e-9: arena i of the fleet stands 200 m x i out, which changes floating-point rounding; world 0 is
+bit-identical), and their trajectories agree in distribution (``envs.vector_env``: contacts amplify
+the rounding).
 
 rsl-rl-lib's contract (``rsl_rl.env.VecEnv``) and how this adapter meets it:
 
@@ -29,7 +37,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
-from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv
+from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv, VectorEnv
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
@@ -37,6 +45,9 @@ from primitives.registry import get_spec
 
 OBS_GROUP = "policy"
 """The one observation group: actor and critic both read it (``obs_groups`` in the runner config)."""
+VECTOR_KINDS = ("sync", "async", "fleet")
+"""How ``make_world_vec_env`` steps the worlds: single envs in this process, single envs one subprocess
+each, or every car in one PyBullet world (``DiffDriveVectorEnv``)."""
 
 
 @dataclass(frozen=True)
@@ -84,25 +95,40 @@ class WorldVecEnv(VecEnv):
         cfg: what the worlds are, for rsl-rl-lib's logger (``{"primitive", "world", "num_envs", ...}``).
         vector: the gymnasium vector env underneath.
         listener: called after every step (``StepListener``), e.g. to write a trainer's metrics.
+
+    The worlds are either ``env_fns``, one factory per world, stepped by gymnasium's ``SyncVectorEnv``
+    (or ``AsyncVectorEnv`` with ``subprocesses``), or ``vector``, a vector env already built in
+    ``AutoresetMode.SAME_STEP`` (e.g. ``DiffDriveVectorEnv``); the adapter takes ownership of it.
     """
 
     def __init__(
         self,
-        env_fns: Sequence[Callable[[], gym.Env]],
+        env_fns: Sequence[Callable[[], gym.Env]] | None = None,
         *,
         max_episode_length: int,
+        vector: VectorEnv | None = None,
         seed: int = 0,
         subprocesses: bool = False,
         cfg: dict | None = None,
         device: str = "cpu",
         listener: StepListener | None = None,
     ) -> None:
-        if len(env_fns) < 1:
+        if (env_fns is None) == (vector is None):
+            raise ValueError("WorldVecEnv needs either env_fns (one factory per world) or a built vector env, "
+                             "not both and not neither")
+        if env_fns is not None and len(env_fns) < 1:
             raise ValueError("WorldVecEnv needs at least one env factory, got none")
+        if vector is not None and subprocesses:
+            raise ValueError("subprocesses applies to env_fns; a built vector env steps as it was built")
+        if vector is not None and vector.metadata.get("autoreset_mode") != AutoresetMode.SAME_STEP:
+            mode = vector.metadata.get("autoreset_mode")
+            raise ValueError(f"WorldVecEnv needs a vector env in AutoresetMode.SAME_STEP, got {mode}")
         if max_episode_length < 1:
             raise ValueError(f"max_episode_length must be >= 1 step, got {max_episode_length}")
-        vector_class = AsyncVectorEnv if subprocesses else SyncVectorEnv
-        self.vector = vector_class(list(env_fns), autoreset_mode=AutoresetMode.SAME_STEP, copy=False)
+        if vector is None:
+            vector_class = AsyncVectorEnv if subprocesses else SyncVectorEnv
+            vector = vector_class(list(env_fns), autoreset_mode=AutoresetMode.SAME_STEP, copy=False)
+        self.vector = vector
         action_space, obs_space = self.vector.single_action_space, self.vector.single_observation_space
         if not isinstance(action_space, gym.spaces.Box) or len(action_space.shape) != 1:
             self.vector.close()
@@ -110,13 +136,14 @@ class WorldVecEnv(VecEnv):
         if not isinstance(obs_space, gym.spaces.Box) or len(obs_space.shape) != 1:
             self.vector.close()
             raise ValueError(f"WorldVecEnv needs a 1-D Box observation space, the worlds have {obs_space}")
-        self.num_envs = len(env_fns)
+        self.num_envs = int(self.vector.num_envs)
         self.num_actions = int(action_space.shape[0])
         self.obs_dim = int(obs_space.shape[0])
         self.max_episode_length = int(max_episode_length)
         self.device = device
         self.listener = listener
-        self.cfg = dict(cfg or {}, num_envs=self.num_envs, subprocesses=subprocesses, seed=seed)
+        self.cfg = dict(cfg or {}, num_envs=self.num_envs, subprocesses=subprocesses, seed=seed,
+                        vector=type(self.vector).__name__)
         self._low, self._high = action_space.low, action_space.high
         self._lengths = torch.zeros(self.num_envs, dtype=torch.long)
         self._returns = np.zeros(self.num_envs)
@@ -227,26 +254,30 @@ def make_world_vec_env(
     world: str | None = None,
     max_episode_steps: int | None = None,
     seed: int = 0,
-    subprocesses: bool = False,
+    vectorization: str = "sync",
     env_kwargs: Mapping[str, Any] | None = None,
     device: str = "cpu",
     listener: StepListener | None = None,
 ) -> WorldVecEnv:
     """``num_envs`` copies of ``primitive``'s ``world`` (default: its training world), world i seeded ``seed + i``.
 
-    ``max_episode_steps`` defaults to the spec's time limit.
+    ``vectorization`` is one of ``VECTOR_KINDS``: "sync" (single envs in this process), "async" (one
+    subprocess per world) or "fleet" (all worlds in one PyBullet world, ``PrimitiveSpec.make_vector``; a
+    primitive without a vectorised env raises ValueError). ``max_episode_steps`` defaults to the spec's
+    time limit.
     """
+    if vectorization not in VECTOR_KINDS:
+        raise ValueError(f"vectorization must be one of {VECTOR_KINDS}, got {vectorization!r}")
     spec = get_spec(primitive)
     world = world or spec.train_world
     limit = int(max_episode_steps or spec.max_episode_steps)
-    factory = WorldFactory(primitive, world, limit, dict(env_kwargs or {}))
-    cfg = {"primitive": primitive, "world": world, "max_episode_steps": limit, "env_kwargs": dict(env_kwargs or {})}
-    return WorldVecEnv(
-        [factory] * num_envs,
-        max_episode_length=limit,
-        seed=seed,
-        subprocesses=subprocesses,
-        cfg=cfg,
-        device=device,
-        listener=listener,
-    )
+    kwargs = dict(env_kwargs or {})
+    cfg = {"primitive": primitive, "world": world, "max_episode_steps": limit, "env_kwargs": dict(kwargs),
+           "vectorization": vectorization}
+    common = {"max_episode_length": limit, "seed": seed, "cfg": cfg, "device": device, "listener": listener}
+    if vectorization == "fleet":
+        fleet = spec.make_vector(num_envs, world, max_episode_steps=limit, autoreset_mode=AutoresetMode.SAME_STEP.value,
+                                 **kwargs)
+        return WorldVecEnv(vector=fleet, **common)
+    factory = WorldFactory(primitive, world, limit, kwargs)
+    return WorldVecEnv([factory] * num_envs, subprocesses=vectorization == "async", **common)
