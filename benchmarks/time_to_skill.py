@@ -21,6 +21,7 @@ import json
 import os
 import shutil
 import statistics
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -95,8 +96,9 @@ def time_one(algo: str, seed: int, overrides: dict, args: argparse.Namespace) ->
         clock["paused"] += time.perf_counter() - paused
         wall = paused - clock["start"] - (clock["paused"] - (time.perf_counter() - paused))
         clock["checks"].append({"step": t.step, "wall_s": wall, "worlds": measured})
-        print(f"  {algo} seed {seed} step {t.step}: " + ", ".join(
-            f"{w} {m['arrive_rate']:.0%}/{m['collision_rate']:.0%}" for w, m in measured.items()), flush=True)
+        print(f"  {algo} seed {seed} step {t.step}: " + ", ".join(  # __stdout__: PPO's iterations redirect stdout
+            f"{w} {m['arrive_rate']:.0%}/{m['collision_rate']:.0%}" for w, m in measured.items()),
+            file=sys.__stdout__, flush=True)
         if all(m["arrive_rate"] >= args.arrive and m["collision_rate"] <= args.collisions for m in measured.values()):
             result.update(reached=True, steps=t.step, wall_s=wall)
             raise SkillReached

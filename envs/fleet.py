@@ -64,7 +64,7 @@ class Fleet:
         self.origins = np.array([[ARENA_SPACING * (k % columns), ARENA_SPACING * (k // columns), 0.0]
                                  for k in range(num_cars)])
         xy = [(float(o[0]), float(o[1])) for o in self.origins]
-        self.cars = [Racecar(p, o) for o in xy]
+        self.cars = [Racecar(p, o, shared_visuals=True) for o in xy]
         for origin in self.origins:
             p.loadURDF("plane.urdf", origin.tolist())
         self.movable_walls = [MovableWalls(p, o) for o in xy] if movable_walls else None

@@ -186,7 +186,7 @@ class DiffDriveVectorEnv(VectorEnv):
             terminated[k] = self.objective.terminated(s)
             if s.goal_reached and self.world.goal_advance is not None:
                 self._goals_reached[k] += 1
-                self._set_goal(k, (float(s.goal[0]), float(s.goal[1]) + self.world.goal_advance))
+                self.set_goal(k, (float(s.goal[0]), float(s.goal[1]) + self.world.goal_advance))
             elif s.goal_reached:
                 self._goals_reached[k] = max(self._goals_reached[k], 1)
         self._elapsed += ~resetting
@@ -205,7 +205,7 @@ class DiffDriveVectorEnv(VectorEnv):
 
     def set_goal(self, k: int, goal_xy: tuple[float, float]) -> None:
         """Move car ``k``'s goal to ``goal_xy`` in its episode's task frame."""
-        self._set_goal(k, goal_xy)
+        self._goals[k] = goal_xy
 
     @property
     def goals(self) -> np.ndarray:
@@ -248,10 +248,7 @@ class DiffDriveVectorEnv(VectorEnv):
         self._goals_reached[k] = 0
         self._elapsed[k] = 0
         self._start_goal_distances[k] = start.goal_distance
-        self._set_goal(k, (0.0, start.goal_distance))
-
-    def _set_goal(self, k: int, goal_xy: tuple[float, float]) -> None:
-        self._goals[k] = goal_xy
+        self.set_goal(k, (0.0, start.goal_distance))
 
     def _reset_same_step(self, obs: np.ndarray, info: dict, done: np.ndarray) -> tuple[np.ndarray, dict]:
         cars = np.flatnonzero(done)

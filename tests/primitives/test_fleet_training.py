@@ -67,3 +67,18 @@ def test_a_replay_that_does_not_end_where_the_checkpoint_did_is_refused(tmp_path
     monkeypatch.setattr("envs.racecar.STEERING_ANGLE", 0.45)  # the simulator changed since the checkpoint
     with pytest.raises(ValueError, match="replayed episode does not end where the checkpoint's did"):
         OffPolicyTrainer.resume(run.root)
+
+
+def test_the_cli_trains_with_many_cars_in_a_child_process_and_says_so_in_the_config(tmp_path, capsys):
+    from primitives.cli import main
+
+    out = tmp_path / "run"
+    assert main(["train", "--algo", "td3", "--preset", "tuned", "--num-envs", "4", "--updates-per-step", "0.25",
+                 "--steps", "240", "--learning-starts", "80", "--eval-every", "120", "--eval-episodes", "1",
+                 "--hidden-dims", "16,16", "--batch-size", "8", "--buffer-size", "500", "--max-episode-steps", "30",
+                 "--no-progress", "--out", str(out)]) == 0
+    config = json.loads((out / "config.json").read_text())
+    assert config["hyperparameters"]["num_envs"] == 4 and config["hyperparameters"]["updates_per_step"] == 0.25
+    assert json.loads((out / "status.json").read_text())["state"] == "finished"
+    final = torch.load(checkpoint_files(RunLayout(out))[-1][1], weights_only=True)
+    assert final["algorithm"]["updates"] == (240 - 80) // 4  # a quarter of an update per car-step
