@@ -9,14 +9,14 @@ import numpy as np
 
 from envs.arena import TIME_STEP, Arena
 from envs.car_parts import CarPart
-from envs.episode import draw_episode
+from envs.episode import draw_episode, episode_source
 from envs.frame import TaskFrame
 from envs.layout import OBS_LAYOUT, OBS_SIZE
 from envs.lidar import Lidar
 from envs.objective import Objective, Situation
 from envs.racecar import TOP_SPEED, friction_range
 from envs.spaces import action_space, observation_space, validate_action
-from envs.world_distribution import EpisodeLayout, WorldDistribution, resolve_world
+from envs.world_distribution import EpisodeLayout, WorldDistribution
 from envs.worlds import World
 
 
@@ -142,16 +142,7 @@ class DiffDriveEnv(gym.Env):
             if not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number, got {value}")
         self._friction_range = friction_range(wheel_friction)
-        resolved = resolve_world(world)
-        self.distribution: WorldDistribution | None = None
-        if isinstance(resolved, WorldDistribution):
-            self.distribution = resolved
-            if goal_distance is not None:
-                self.distribution = resolved.with_overrides(goal_distance=goal_distance)
-            resolved = World(name=resolved.name, description=resolved.description, tags=resolved.tags)
-        elif goal_distance is not None:
-            resolved = resolved.with_overrides(goal_distance=goal_distance)
-        self.world = resolved
+        self.world, self.distribution = episode_source(world, goal_distance)
         self.layout: EpisodeLayout | None = None
         """The episode's drawn layout when ``world`` is a distribution (None for a fixed world)."""
         self.objective = objective

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from envs.frame import TaskFrame
-from envs.world_distribution import EpisodeLayout, WorldDistribution
+from envs.world_distribution import EpisodeLayout, WorldDistribution, resolve_world
 from envs.worlds import World
 
 
@@ -31,6 +31,20 @@ class EpisodeStart:
     frame: TaskFrame
     wheel_friction: float
     layout: EpisodeLayout | None = None
+
+
+def episode_source(world, goal_distance: float | tuple[float, float] | None = None
+                   ) -> tuple[World, WorldDistribution | None]:
+    """The fixed ``World`` and, for a world distribution, the ``WorldDistribution`` that ``world`` names.
+
+    A distribution stands behind a wall-less ``World`` of its name (its walls are drawn per episode);
+    ``goal_distance`` overrides the goal distance of whichever it is.
+    """
+    resolved = resolve_world(world)
+    if isinstance(resolved, WorldDistribution):
+        distribution = resolved if goal_distance is None else resolved.with_overrides(goal_distance=goal_distance)
+        return World(name=resolved.name, description=resolved.description, tags=resolved.tags), distribution
+    return (resolved if goal_distance is None else resolved.with_overrides(goal_distance=goal_distance)), None
 
 
 def draw_episode(world: World, distribution: WorldDistribution | None, friction: tuple[float, float],

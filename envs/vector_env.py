@@ -9,14 +9,14 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from envs.episode import EpisodeStart, draw_episode
+from envs.episode import EpisodeStart, draw_episode, episode_source
 from envs.fleet import Fleet
 from envs.frame import FrameBatch, TaskFrame
 from envs.layout import ACTION_SIZE, OBS_LAYOUT, OBS_SIZE
 from envs.objective import Objective, Situation
 from envs.racecar import TOP_SPEED, friction_range
 from envs.spaces import action_space, observation_space
-from envs.world_distribution import WorldDistribution, resolve_world
+from envs.world_distribution import WorldDistribution
 from envs.worlds import World
 
 MAX_EPISODE_STEPS = 400
@@ -112,15 +112,7 @@ class DiffDriveVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, num_envs)
 
         self._friction_range = friction_range(wheel_friction)
-        resolved = resolve_world(world)
-        self.distribution: WorldDistribution | None = None
-        if isinstance(resolved, WorldDistribution):
-            self.distribution = resolved if goal_distance is None else resolved.with_overrides(
-                goal_distance=goal_distance)
-            resolved = World(name=resolved.name, description=resolved.description, tags=resolved.tags)
-        elif goal_distance is not None:
-            resolved = resolved.with_overrides(goal_distance=goal_distance)
-        self.world = resolved
+        self.world, self.distribution = episode_source(world, goal_distance)
         self.objective = objective
         self.goal_radius = goal_radius
         self.physics_substeps = physics_substeps

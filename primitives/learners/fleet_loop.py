@@ -32,7 +32,7 @@ import torch
 
 from primitives.learners.config import RunConfig
 from primitives.learners.fleet_worker import LocalFleet, SubprocessFleet
-from primitives.learners.loop import OffPolicyTrainer, _EpisodeTally
+from primitives.learners.loop import OffPolicyTrainer, _EpisodeTally, _loss_values
 from primitives.learners.noise import CorrelatedGaussianNoise
 
 
@@ -51,10 +51,8 @@ class FleetTrainer(OffPolicyTrainer):
     replays_episodes = True
 
     def __init__(self, config: RunConfig, run_dir: str | Path, *, async_env: bool = False) -> None:
-        super().__init__(config, run_dir, async_env=False)
+        super().__init__(config, run_dir, async_env=async_env)
         hp, n = self.hp, config.hyperparameters.num_envs
-        self.env.close()
-        self.env = SubprocessFleet(config) if async_env else LocalFleet(config)
         self.num_envs = n
         self.noises = [CorrelatedGaussianNoise(hp.exploration_noise, hp.noise_theta, self.action_dim, self.rng)
                        for _ in range(n)]
@@ -65,6 +63,9 @@ class FleetTrainer(OffPolicyTrainer):
         self._car_actions: list[list[np.ndarray]] = [[] for _ in range(n)]
         self._car_starts: dict[int, dict[str, Any]] = {}
         self._next_eval = hp.eval_every
+
+    def _build_env(self, config: RunConfig, async_env: bool) -> LocalFleet | SubprocessFleet:
+        return SubprocessFleet(config) if async_env else LocalFleet(config)
 
     # -- the loop ------------------------------------------------------------------------------
     def _evaluation_due(self) -> bool:
@@ -89,27 +90,21 @@ class FleetTrainer(OffPolicyTrainer):
         self.env.step_async(actions)
         losses = None
         if self.step >= hp.learning_starts:
-            if hp.prior_bc_weight > 0.0 and self.buffer.demonstrations is None:
-                self._label_prior()
             self.update_credit += n * hp.updates_per_step
             while self.update_credit >= 1.0:
-                batch = self.buffer.sample(hp.batch_size, hp.learning_starts, hp.prior_fraction)
-                losses = self.algorithm.update(batch)
+                losses = self._update()
                 self.update_credit -= 1.0
         next_obs, rewards, terminated, truncated, reached, collided = self.env.step_wait()
-        critic_loss = None if losses is None else losses.critic_loss.item()
-        actor_loss = None if losses is None or losses.actor_loss is None else losses.actor_loss.item()
+        loss_values = _loss_values(losses)
         for k in range(n):
             self.buffer.add(obs[k], actions[k], float(rewards[k]), next_obs[k], bool(terminated[k]), bool(truncated[k]))
             self.step += 1
-            self.metrics.log("steps", self.step, self.episode, float(rewards[k]), critic_loss, actor_loss)
+            self.metrics.log("steps", self.step, self.episode, float(rewards[k]), *loss_values)
             self._car_actions[k].append(actions[k])
-            ep = self._tallies[k]
-            ep.reward, ep.length = ep.reward + float(rewards[k]), ep.length + 1
-            ep.goal_reached, ep.collided = ep.goal_reached or bool(reached[k]), ep.collided or bool(collided[k])
+            self._tallies[k].add(float(rewards[k]), bool(reached[k]), bool(collided[k]))
         done = terminated | truncated
         for k in np.flatnonzero(done):
-            self._finish_episode(int(k), bool(terminated[k]), bool(truncated[k]))
+            self._end_episode(self._tallies[k], self._car_obs[k], bool(terminated[k]), bool(truncated[k]))
         if done.any():
             next_obs[done] = self._start_episodes(done)[done]
         self._obs = next_obs
@@ -124,15 +119,6 @@ class FleetTrainer(OffPolicyTrainer):
                 actions = self.algorithm.actor(torch.from_numpy(obs)).numpy().astype(np.float64)
         noise = np.stack([noise() for noise in self.noises])
         return np.clip(actions + noise, -1.0, 1.0).astype(np.float32)
-
-    def _finish_episode(self, k: int, terminated: bool, truncated: bool) -> None:
-        ep = self._tallies[k]
-        self.recent.append(ep.reward)
-        average = float(np.mean(self.recent))
-        row = (ep.length, ep.reward, average, terminated, truncated, ep.goal_reached, ep.collided)
-        self.metrics.log("episodes", self.episode, self.step, *row)
-        self.algorithm.actor.update_normalizer(torch.from_numpy(np.stack(self._car_obs[k])))
-        self.episode += 1
 
     def _start_episodes(self, cars: np.ndarray, seeds: list[int] | None = None,
                         states: dict[int, dict[str, Any]] | None = None) -> np.ndarray:

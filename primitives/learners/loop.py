@@ -77,6 +77,11 @@ class _EpisodeTally:
     goal_reached: bool = False
     collided: bool = False
 
+    def add(self, reward: float, goal_reached: bool, collided: bool) -> None:
+        """Count one step."""
+        self.reward, self.length = self.reward + reward, self.length + 1
+        self.goal_reached, self.collided = self.goal_reached or goal_reached, self.collided or collided
+
 
 class OffPolicyTrainer:
     """One run of the shared loop; build it with ``create`` (a new run) or ``resume`` (an old one).
@@ -101,7 +106,7 @@ class OffPolicyTrainer:
         np.random.seed(hp.seed)
         torch.manual_seed(hp.seed)
         self.eval_env = make_run_env(config)  # first: a bad env argument fails here, in this process
-        self.env = SubprocessEnv(config) if async_env else LocalEnv(config)
+        self.env = self._build_env(config, async_env)
         self.action_dim = len(spec.action_low)
         self.algorithm = build_algorithm(config.algo, spec.obs_size, self.action_dim, hp)
         self.rng = np.random.default_rng(np.random.SeedSequence(hp.seed, spawn_key=(1,)))
@@ -185,6 +190,10 @@ class OffPolicyTrainer:
     def _streams(self) -> dict[str, np.random.Generator]:
         return {"loop": self.rng}
 
+    def _build_env(self, config: RunConfig, async_env: bool) -> Any:
+        """The env the loop collects from (in a child process with ``async_env``)."""
+        return SubprocessEnv(config) if async_env else LocalEnv(config)
+
     def _env_rng_state(self) -> Any:
         return self.env.rng_state()
 
@@ -249,30 +258,33 @@ class OffPolicyTrainer:
         self._episode_obs.append(obs)
         action = self._act(obs)
         self.env.step_async(action)
-        losses = None
-        if self.step >= hp.learning_starts:
-            if hp.prior_bc_weight > 0.0 and self.buffer.demonstrations is None:
-                self._label_prior()
-            batch = self.buffer.sample(hp.batch_size, hp.learning_starts, hp.prior_fraction)
-            losses = self.algorithm.update(batch)
+        losses = self._update() if self.step >= hp.learning_starts else None
         next_obs, reward, terminated, truncated, info = self.env.step_wait()
         self.buffer.add(obs, action, reward, next_obs, terminated, truncated)
         self.step += 1
-        critic_loss = None if losses is None else losses.critic_loss.item()
-        actor_loss = None if losses is None or losses.actor_loss is None else losses.actor_loss.item()
-        self.metrics.log("steps", self.step, self.episode, reward, critic_loss, actor_loss)
-        ep = self._episode
-        ep.reward, ep.length = ep.reward + reward, ep.length + 1
-        ep.goal_reached, ep.collided = ep.goal_reached or info["goal_reached"], ep.collided or info["collided"]
+        self.metrics.log("steps", self.step, self.episode, reward, *_loss_values(losses))
+        self._episode.add(reward, info["goal_reached"], info["collided"])
         self._obs = next_obs
         if terminated or truncated:
-            self.recent.append(ep.reward)
-            average = float(np.mean(self.recent))
-            row = (ep.length, ep.reward, average, terminated, truncated, ep.goal_reached, ep.collided)
-            self.metrics.log("episodes", self.episode, self.step, *row)
-            self.algorithm.actor.update_normalizer(torch.from_numpy(np.stack(self._episode_obs)))
-            self.episode += 1
+            self._end_episode(self._episode, self._episode_obs, terminated, truncated)
             self._obs = None
+
+    def _update(self) -> Any:
+        """One update on a batch sampled from the stored transitions (the prior labelled first, once)."""
+        hp = self.hp
+        if hp.prior_bc_weight > 0.0 and self.buffer.demonstrations is None:
+            self._label_prior()
+        return self.algorithm.update(self.buffer.sample(hp.batch_size, hp.learning_starts, hp.prior_fraction))
+
+    def _end_episode(self, ep: _EpisodeTally, observations: list[np.ndarray], terminated: bool,
+                     truncated: bool) -> None:
+        """Log a finished episode and feed its observations to the actor's running normalisation."""
+        self.recent.append(ep.reward)
+        average = float(np.mean(self.recent))
+        row = (ep.length, ep.reward, average, terminated, truncated, ep.goal_reached, ep.collided)
+        self.metrics.log("episodes", self.episode, self.step, *row)
+        self.algorithm.actor.update_normalizer(torch.from_numpy(np.stack(observations)))
+        self.episode += 1
 
     def _label_prior(self) -> None:
         """The baseline's own actions at the warm-up's observations, for ``prior_bc_weight``.
@@ -336,6 +348,13 @@ class OffPolicyTrainer:
     def write_report(self) -> None:
         """Plots and the Rerun recording of the run's metrics."""
         finish_report(self.layout)
+
+def _loss_values(losses: Any) -> tuple[float | None, float | None]:
+    """A step's (critic loss, actor loss) for its metrics row; None where there was no update."""
+    critic = None if losses is None else losses.critic_loss.item()
+    actor = None if losses is None or losses.actor_loss is None else losses.actor_loss.item()
+    return critic, actor
+
 
 def _trainer_class(cls: type[OffPolicyTrainer], config: RunConfig) -> type[OffPolicyTrainer]:
     from primitives.learners.fleet_loop import FleetTrainer, needs_fleet

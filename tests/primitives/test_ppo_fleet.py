@@ -105,22 +105,6 @@ def test_a_time_limit_is_a_time_out_reported_in_extras_and_the_world_restarts_at
     np.testing.assert_allclose(components / 5.0, rewards, rtol=1e-5, atol=1e-5)
 
 
-def test_a_collision_ends_only_that_world_as_a_termination_reported_in_extras():
-    env = _build_env(limit=200)
-    try:
-        backing = torch.tensor([[-1.0, 0.0], [0.0, 0.0]])  # world 0 reverses into the back wall, world 1 waits
-        for _ in range(200):
-            _, _, dones, extras = env.step(backing)
-            if dones.any():
-                break
-        assert dones.tolist() == [1, 0] and extras["time_outs"].tolist() == [False, False]
-        assert extras["episode"]["collision"].tolist() == [1.0] and extras["episode"]["success"].tolist() == [0.0]
-        lengths = env.episode_length_buf.tolist()
-        assert lengths[0] == 0 and lengths[1] > 10
-    finally:
-        env.close()
-
-
 def test_a_vector_env_that_does_not_reset_in_the_same_step_is_refused():
     vector = get_spec(PRIMITIVE).make_vector(1)  # NEXT_STEP, gymnasium's default
     try:

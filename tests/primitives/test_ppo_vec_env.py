@@ -105,8 +105,15 @@ def test_time_limit_is_a_time_out_and_the_world_restarts_in_the_same_step():
     np.testing.assert_allclose([e.reward for e in ends], np.sum([r for r, _ in heard], axis=0), rtol=1e-9)
 
 
-def test_a_collision_is_a_termination_not_a_time_out_and_only_that_world_restarts():
-    env = _build_env(limit=200)
+def _fleet_env(limit: int) -> WorldVecEnv:
+    """The same two short worlds as ``_build_env``'s, as cars of one ``DiffDriveVectorEnv``."""
+    return make_world_vec_env(PRIMITIVE, 2, seed=0, vectorization="fleet", max_episode_steps=limit,
+                              env_kwargs={"goal_distance": 2.0})
+
+
+@pytest.mark.parametrize("build", [lambda limit: _build_env(limit=limit), _fleet_env], ids=["sync", "fleet"])
+def test_a_collision_is_a_termination_not_a_time_out_and_only_that_world_restarts(build):
+    env = build(200)
     try:
         backing = torch.tensor([[-1.0, 0.0], [0.0, 0.0]])  # world 0 reverses into the back wall, world 1 waits
         for _ in range(200):
