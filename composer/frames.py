@@ -16,7 +16,7 @@ import numpy as np
 from envs import OBS_LAYOUT, TaskFrame, reframe_observation
 from envs.frame import yaw_of
 
-QUANTITIES = ("speed", "goal_distance", "goal_bearing", "collided", "steps")
+QUANTITIES = ("speed", "goal_distance", "goal_bearing", "collided", "steps", "heading_error", "yaw_rate", "overrun")
 """The scalars conditions may name (see ``primitives.Condition``)."""
 
 
@@ -43,18 +43,20 @@ def goal_in_frame(frame: TaskFrame, goal: np.ndarray) -> np.ndarray:
     return frame.points_to_frame(np.array([goal[0], goal[1], 0.0]))[:2]
 
 
-GOAL_FEATURES = ("distance", "signed-distance")
+GOAL_FEATURES = ("distance", "signed-distance", "heading-error")
 """What a skill's observation carries as its goal value (its manifest's ``goal_feature``)."""
 
 
 def step_observation(
-    obs: np.ndarray, frame: TaskFrame, goal: np.ndarray, goal_feature: str = "distance"
+    obs: np.ndarray, frame: TaskFrame, goal: np.ndarray, goal_feature: str = "distance",
+    target_heading: float | None = None,
 ) -> np.ndarray:
     """(414,) float32: an episode-frame observation re-expressed in the step's ``frame``.
 
     The goal-distance value becomes the planar distance from the car to ``goal`` (episode frame, (2,));
     with ``goal_feature="signed-distance"`` it is negative once the car is past the goal along the
-    frame's +y (``ArriveObjective``'s goal feature).
+    frame's +y (``ArriveObjective``'s goal feature); with ``"heading-error"`` it is the signed angle
+    from the nose to ``target_heading`` (step-frame radians; ``turn``'s goal feature).
     The orientation comes back with w >= 0 (``TaskFrame.quaternion_to_frame``), the sign a learned
     actor saw in training, whichever side of the +-180 degree line the step's frame points.
     """
@@ -65,10 +67,16 @@ def step_observation(
     if goal_feature == "signed-distance":
         along = frame.vectors_to_frame(np.array([goal[0] - position[0], goal[1] - position[1], 0.0]))[1]
         distance = -distance if along < 0.0 else distance
-    return reframe_observation(obs, frame, goal_distance=distance)
+    out = reframe_observation(obs, frame, goal_distance=distance)
+    if goal_feature == "heading-error":
+        if target_heading is None:
+            raise ValueError("goal_feature 'heading-error' needs the step's target_heading")
+        out[OBS_LAYOUT["goal_distance"]] = wrap_angle(target_heading - yaw_of(out[OBS_LAYOUT["orientation"]]))
+    return out
 
 
-def quantities(obs: np.ndarray, goal: np.ndarray, *, collided: bool, steps: int) -> dict[str, float]:
+def quantities(obs: np.ndarray, goal: np.ndarray, *, collided: bool, steps: int,
+               target_heading: float | None = None) -> dict[str, float]:
     """The condition quantities for an observation ``(414,)`` and a goal ``(2,)`` in the same frame.
 
     | Quantity        | Meaning                                                        | Unit |
@@ -78,18 +86,26 @@ def quantities(obs: np.ndarray, goal: np.ndarray, *, collided: bool, steps: int)
     | ``goal_bearing``| absolute angle between the car's nose and the direction to the goal | rad |
     | ``collided``    | 1 if the last env step touched a wall, else 0                  | -    |
     | ``steps``       | env steps taken in the current task step, waiting included     | -    |
+    | ``heading_error``| absolute angle from the nose to ``target_heading`` (a turn's); 0 without one | rad |
+    | ``yaw_rate``    | absolute yaw rate                                              | rad/s |
+    | ``overrun``     | how far the base is past the goal along the frame's +y (0 before it) | m |
     """
     position = np.asarray(obs[OBS_LAYOUT["position"]], dtype=np.float64)
     velocity = np.asarray(obs[OBS_LAYOUT["linear_velocity"]], dtype=np.float64)
     dx, dy = float(goal[0] - position[0]), float(goal[1] - position[1])
     distance = math.hypot(dx, dy)
-    bearing = abs(wrap_angle(math.atan2(dy, dx) - yaw_of(obs[OBS_LAYOUT["orientation"]]))) if distance > 0 else 0.0
+    yaw = yaw_of(obs[OBS_LAYOUT["orientation"]])
+    bearing = abs(wrap_angle(math.atan2(dy, dx) - yaw)) if distance > 0 else 0.0
+    heading = 0.0 if target_heading is None else abs(wrap_angle(target_heading - yaw))
     return {
         "speed": math.hypot(velocity[0], velocity[1]),
         "goal_distance": distance,
         "goal_bearing": bearing,
         "collided": 1.0 if collided else 0.0,
         "steps": float(steps),
+        "heading_error": heading,
+        "yaw_rate": abs(float(obs[OBS_LAYOUT["angular_velocity"]][2])),
+        "overrun": max(0.0, -dy),
     }
 
 

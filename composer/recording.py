@@ -20,7 +20,10 @@ several worlds, each shifted sideways so they lie side by side):
 | ``composer/active_primitive``, ``composer/outcome``, ``composer/guard``, ``composer/episode`` | TextLog | events |
 
 ``<link>`` is each drawn URDF link (``envs.car_parts``: chassis, steering hinges, wheels, lidar); a
-trajectory's strips are coloured by the task step that drove them (``STEP_COLORS``).
+trajectory's strips are coloured by the primitive that drove them (``primitive_color``: forward-to-goal,
+reverse, stop and turn each their own) and labelled with the step's number, name and skill; each
+hand-off point carries the next step's label in its colour, and ``composer/active_primitive`` marks it
+on the timeline.
 
 Timelines: ``step`` (``STEP_TIMELINE``, env steps since the run began, so episodes follow each
 other) and ``episode`` (``EPISODE_TIMELINE``, the episode's index in the run), both on every row.
@@ -46,6 +49,7 @@ import rerun.blueprint as rrb  # noqa: E402
 
 from composer.events import EpisodeStart, RunObserver, StepStart, Tick  # noqa: E402
 from composer.results import EpisodeResult, StepOutcome  # noqa: E402
+from primitives import primitive_names  # noqa: E402
 from primitives.runs.rerun_scene import (  # noqa: E402
     STEP_COLORS,
     chase_view,
@@ -114,6 +118,14 @@ def default_blueprint(scenes: int | Sequence[str] = 1, track: str | None = None,
         rrb.TimePanel(timeline=STEP_TIMELINE, fps=25.0),
         collapse_panels=False,
     )
+
+
+def primitive_color(skill_ref: str) -> tuple[int, int, int, int]:
+    """The colour of a primitive's path segments (``"turn@3"`` or ``"turn"``), the same in every recording."""
+    names = sorted(primitive_names())
+    name = skill_ref.split("@", 1)[0]
+    index = names.index(name) if name in names else len(names)
+    return STEP_COLORS[index % len(STEP_COLORS)]
 
 
 class RunRecorder(RunObserver):
@@ -211,10 +223,11 @@ class RunRecorder(RunObserver):
         if self._trail and self._segments:
             self._handoffs.append((self._trail[-1], f"{event.name}: {event.skill_ref}"))
             points, labels = zip(*self._handoffs, strict=True)
+            colors = [primitive_color(label.split(": ", 1)[1]) for label in labels]
             self.rec.log(f"{self._root}/handoffs/episode_{self._episode}", rr.Points3D(
-                np.stack(points), labels=list(labels), colors=[STEP_COLORS[event.index % len(STEP_COLORS)]],
-                radii=0.06))
-        self._segments.append((event.index, event.skill_ref, max(len(self._trail) - 1, 0)))
+                np.stack(points), labels=list(labels), colors=colors, radii=0.06))
+        label = f"{event.index + 1} {event.name}: {event.skill_ref}"
+        self._segments.append((event.index, label, max(len(self._trail) - 1, 0)))
 
     def ticked(self, tick: Tick) -> None:
         """One env step: car, lidar, goal if it moved, the scalar series, a guard event if it starts braking."""
@@ -273,11 +286,11 @@ class RunRecorder(RunObserver):
         segments = self._segments or [(0, "", 0)]
         ends = [start + 1 for _, _, start in segments[1:]] + [len(trail)]
         strips, colors, labels = [], [], []
-        for (index, ref, start), end in zip(segments, ends, strict=True):
+        for (_, label, start), end in zip(segments, ends, strict=True):
             if end - start >= 2:
                 strips.append(trail[start:end])
-                colors.append(STEP_COLORS[index % len(STEP_COLORS)])
-                labels.append(ref)
+                colors.append(primitive_color(label.split(": ", 1)[-1]))
+                labels.append(label)
         self.rec.log(f"{self._root}/trajectory/episode_{self._episode}",
                      rr.LineStrips3D(strips, colors=colors, radii=0.015,
                                      labels=labels if len(segments) > 1 else None))
@@ -304,4 +317,4 @@ class RunRecorder(RunObserver):
         self.close()
 
 
-__all__ = ["EPISODE_TIMELINE", "STEP_TIMELINE", "RunRecorder", "default_blueprint"]
+__all__ = ["EPISODE_TIMELINE", "STEP_TIMELINE", "RunRecorder", "default_blueprint", "primitive_color"]

@@ -23,19 +23,39 @@ from composer.results import EpisodeResult, StepOutcome
 from composer.skill import Skill
 from composer.switch import ActionSwitch
 from composer.task import RouteCursor, Task, TaskStep
-from envs import OBS_LAYOUT, TOP_SPEED, Situation
+from envs import OBS_LAYOUT, TOP_SPEED, DiffDriveEnv, Objective, Situation
+from envs.frame import yaw_of
 from primitives import get_spec
 from primitives.outcome import ArrivalTracker
 
 
-def make_task_env(task: Task):
-    """The env a task runs in: its first primitive's env in the task's world, collisions not terminal.
+class TaskEnvObjective(Objective):
+    """The task env's own objective: it never ends an episode and pays nothing.
 
-    Collisions end steps only as the task declares (``until.collision``), so the env must not end
-    the episode on its own. No time limit: the steps' timeouts bound the episode.
+    Each step is scored by its primitive's measure in the step's frame, and steps end as the task
+    declares (``until``), so the env must not end the episode on its own (a turn's objective would,
+    when its heading in the episode's frame happened to match).
     """
-    spec = get_spec(task.steps[0].primitive)
-    return spec.make_env(task.world, terminate_on_collision=False, **dict(task.env_options))
+
+    def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
+        """Nothing: the runner scores each step with its primitive's measure."""
+        return 0.0, {}
+
+    def terminated(self, s: Situation) -> bool:
+        """Never."""
+        return False
+
+    def goal_feature(self, s: Situation) -> float:
+        """Planar distance to the goal (m); the runner rewrites it for each step's primitive."""
+        return s.goal_distance
+
+
+def make_task_env(task: Task) -> DiffDriveEnv:
+    """The env a task runs in: the task's world with ``TaskEnvObjective``, its env options applied.
+
+    No time limit: the steps' timeouts bound the episode.
+    """
+    return DiffDriveEnv(task.world, TaskEnvObjective(), **dict(task.env_options))
 
 
 class TaskRunner:
@@ -78,7 +98,7 @@ class TaskRunner:
 
 
 def _measure(primitive: str, env):
-    """The objective that scores ``primitive``'s steps: its spec's ``measure``, else the env's own."""
+    """The objective that scores ``primitive``'s steps: its spec's ``measure``, else the env's own (which pays 0)."""
     make = get_spec(primitive).measure
     return make() if make is not None else env.unwrapped.objective
 
@@ -123,9 +143,7 @@ class _Episode:
     # -- one task step ----------------------------------------------------------------------------
     def _run_step(self, i: int, step: TaskStep, skill: Skill) -> StepOutcome:
         world = step.goal.kind == "world"
-        goal = self.cursor.goal_for(step.goal, self.world_goal)
-        self.env.set_goal((float(goal[0]), float(goal[1])))
-        self._place_frame(goal)
+        goal = self._place_step(step)
         goal_world = self.env.task_frame.points_to_world(np.array([goal[0], goal[1], 0.0]))[:2]
         self.observer.step_started(
             StepStart(i, step.name, skill.ref, skill.algorithm, goal_world, step.until.reached, self.episode_step)
@@ -143,18 +161,20 @@ class _Episode:
             self._advance(np.zeros(2), goal, i, "wait")
             waited += 1
             failing = self._failing(conditions, goal)
-        self.arrival = ArrivalTracker(step.until.reached or self.env.goal_radius)
+        tolerance = self.objective.finish_tolerance if step.until.finished else None
+        self.arrival = ArrivalTracker(tolerance or step.until.reached or self.env.goal_radius)
         if failing:
             return self._outcome(i, step, skill, "not-started", False, 0, waited, None, failing)
-        if waited:
-            self._place_frame(goal)  # the primitive starts where the car stopped waiting
+        if waited:  # the primitive starts where the car stopped waiting
+            goal = self._place_step(step)
 
         steps, first_success = 0, None
         while True:
             goal_now = self.env.goal if world else goal
-            action = skill.act(step_observation(self.obs, self.frame, goal_now, skill.goal_feature))
-            q, info, terminated = self._advance(action, goal_now, i, "run")
-            self.arrival.update(q["goal_distance"], q["speed"], bool(info["collided"]))
+            obs = step_observation(self.obs, self.frame, goal_now, skill.goal_feature, self.target_heading)
+            action = skill.act(obs)
+            q, info, terminated, (error, settled) = self._advance(action, goal_now, i, "run")
+            self.arrival.update(error, q["speed"], bool(info["collided"]), settled)
             steps += 1
             if first_success is None and skill.success and all(c.holds(q[c.quantity]) for c in skill.success):
                 first_success = steps
@@ -163,15 +183,35 @@ class _Episode:
                 outcome, success = "collided", False
             elif until.reached is not None and q["goal_distance"] <= until.reached:
                 outcome, success = "reached", True
+            elif until.finished and self.arrival.arrived:
+                outcome, success = "finished", True
             elif steps >= until.timeout:
-                outcome, success = "timeout", until.reached is None
+                outcome, success = "timeout", until.reached is None and not until.finished
             elif terminated:
                 outcome, success = "terminated", False
             else:
                 continue
             break
-        self.cursor.advance(goal_now)
+        if self.maneuver is not None:
+            self.cursor.advance_maneuver(self.obs[OBS_LAYOUT["position"]], self.maneuver.heading_out)
+        else:
+            self.cursor.advance(goal_now)
         return self._outcome(i, step, skill, outcome, success, steps, waited, first_success, ())
+
+    def _place_step(self, step: TaskStep) -> np.ndarray:
+        """The step's task frame and goal (episode frame, (2,)) from where the car is now; the env's goal moved."""
+        self.maneuver, self.target_heading = None, None
+        if step.goal.kind == "maneuver":
+            position = self.obs[OBS_LAYOUT["position"]]
+            self.maneuver = self.cursor.maneuver_for(step.goal, position, yaw_of(self.obs[OBS_LAYOUT["orientation"]]))
+            self.frame, self.target_heading = self.maneuver.target.frame, self.maneuver.target.target_heading
+            goal = self.maneuver.goal_episode
+            self.start_distance = max(math.hypot(*self.maneuver.target.goal), 1e-6)
+        else:
+            goal = self.cursor.goal_for(step.goal, self.world_goal)
+            self._place_frame(goal)
+        self.env.set_goal((float(goal[0]), float(goal[1])))
+        return goal
 
     def _place_frame(self, goal: np.ndarray) -> None:
         """The step's task frame at the car now, +y toward ``goal``, and the goal distance from here."""
@@ -182,7 +222,8 @@ class _Episode:
     def _failing(self, conditions, goal: np.ndarray) -> tuple[str, ...]:
         """The start conditions that do not hold now, as lines like ``"speed <= 0.6 (is 0.91)"``."""
         step_obs = step_observation(self.obs, self.frame, goal)
-        q = quantities(step_obs, goal_in_frame(self.frame, goal), collided=self.last_collided, steps=self.step_steps)
+        q = quantities(step_obs, goal_in_frame(self.frame, goal), collided=self.last_collided, steps=self.step_steps,
+                       target_heading=self.target_heading)
         return tuple(
             f"{c.quantity} {c.op} {c.value:g} (is {q[c.quantity]:.2f})"
             for c in conditions
@@ -217,19 +258,24 @@ class _Episode:
 
         step_obs = step_observation(self.obs, self.frame, goal)
         local_goal = goal_in_frame(self.frame, goal)
-        q = quantities(step_obs, local_goal, collided=collided, steps=self.step_steps)
-        reward, components = self._reward(step_obs, local_goal, collided, q["goal_distance"], action)
+        q = quantities(step_obs, local_goal, collided=collided, steps=self.step_steps,
+                       target_heading=self.target_heading)
+        situation = self._situation(step_obs, local_goal, collided, q["goal_distance"], action)
+        reward, components = self.objective.reward(situation)
+        reward, components = float(reward), {k: float(v) for k, v in components.items()}
+        finish = (float(self.objective.finish_error(situation)), bool(self.objective.settled(situation)))
         self.totals["reward"] += reward
         self.totals["brakes"] += int(decision.brake)
         for k, v in components.items():
             self.components[k] = self.components.get(k, 0.0) + v
         self.observer.ticked(self._tick(index, phase, goal, reward, components, policy_action, action, decision,
                                         collided, q["goal_distance"]))
-        return q, info, terminated
+        return q, info, terminated, finish
 
-    def _reward(self, step_obs, local_goal, collided, distance, action) -> tuple[float, dict[str, float]]:
+    def _situation(self, step_obs, local_goal, collided, distance, action) -> Situation:
+        """What the step's primitive's measure scores: this env step in the step's task frame."""
         obs = np.asarray(step_obs, dtype=np.float64)
-        situation = Situation(
+        return Situation(
             position=obs[OBS_LAYOUT["position"]],
             orientation=obs[OBS_LAYOUT["orientation"]],
             linear_velocity=obs[OBS_LAYOUT["linear_velocity"]],
@@ -240,9 +286,8 @@ class _Episode:
             collided=collided,
             goal_reached=distance <= self.env.goal_radius,
             action=np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0),
+            target_heading=math.nan if self.target_heading is None else self.target_heading,
         )
-        reward, components = self.objective.reward(situation)
-        return float(reward), {k: float(v) for k, v in components.items()}
 
     def _tick(self, index, phase, goal, reward, components, policy_action, action, decision, collided, distance):
         position, orientation = self.env.car_pose()

@@ -118,11 +118,16 @@ def skill_from_policy(policy: Any, primitive: str | None = None, version: str | 
 
 
 def scripted_skill(primitive: str = "forward-to-goal") -> Skill:
-    """The primitive's scripted baseline (its spec's ``baseline``) behind the skill interface (no export needed)."""
+    """The primitive's scripted baseline (its spec's ``baseline``) behind the skill interface (no export needed).
+
+    It reads the goal value its primitive's measure defines (``goal_feature_kind``: a turn's heading error).
+    """
     spec = get_spec(primitive)
     if spec.baseline is None:
         raise ValueError(f"primitive {primitive!r} names no scripted baseline in its spec")
-    return Skill(primitive, SCRIPTED_VERSION, spec.baseline(), "scripted", spec.initiation, spec.success)
+    feature = spec.measure().goal_feature_kind if spec.measure is not None else "distance"
+    return Skill(primitive, SCRIPTED_VERSION, spec.baseline(), "scripted", spec.initiation, spec.success,
+                 goal_feature=feature)
 
 
 def load_skill(primitive: str, version: str | None = None) -> Skill:

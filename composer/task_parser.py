@@ -12,6 +12,9 @@ The format::
                                           #   goal_advance (m)
     goal_radius = 0.5                     # optional env options: goal_radius, lidar_noise_std,
                                           #   lidar_dropout
+    walls = [ { center = [0.0, 3.0], half_extents = [1.2, 0.05] } ]   # optional: the world's walls
+                                          #   replaced by these boxes (m, episode frame at the
+                                          #   nominal start, +y along the path)
 
     [guard]                               # optional, see composer.guard.GuardConfig
     enabled = true
@@ -24,8 +27,11 @@ The format::
     [[step]]                              # one or more, run in order
     name = "leg-1"                        # optional, default "step-N"
     primitive = "forward-to-goal"         # required; "NAME@VERSION" or a separate version = "..."
-    goal = { ahead = 3.0 }                # required: "world", { ahead = M } or { point = [X, Y] }
-    until = { reached = 0.5, timeout = 200, collision = true }   # timeout required
+    goal = { ahead = 3.0 }                # required: "world", { ahead = M } or { point = [X, Y] };
+                                          #   a maneuver's own: turn { heading = DEG }, reverse
+                                          #   { distance = M }, stop { within = M } (its spec's range)
+    until = { reached = 0.5, timeout = 200, collision = true }   # timeout required; finished = true
+                                          #   ends it by its primitive's finish rule (a maneuver's default)
     on_failure = "stop"                   # optional: "stop" (default) or "continue"
     start_when = [ { quantity = "speed", op = "<=", value = 0.3 } ]   # optional extra start conditions
 """
@@ -40,7 +46,7 @@ from composer.switch import SwitchConfig
 from composer.task import Task, task_path
 from composer.task_steps import StepParser
 from composer.toml_check import is_number, is_pair
-from envs import WORLDS
+from envs import WORLDS, Wall
 from primitives.toml_lines import load_toml
 
 _TOP = ("name", "description", "world", "guard", "switch", "step")
@@ -78,7 +84,7 @@ class _Parser(StepParser):
             return None, {}
         table = self.table(data, "world", (), "world")
         path = ("world",)
-        self.unknown_keys(table, ("name", *_OVERRIDES, *_ENV_OPTIONS), path, "[world]")
+        self.unknown_keys(table, ("name", "walls", *_OVERRIDES, *_ENV_OPTIONS), path, "[world]")
         name = table.get("name")
         if name is None:
             self.error(path, f"[world]: missing field 'name'; expected one of: {', '.join(WORLDS)}")
@@ -100,6 +106,10 @@ class _Parser(StepParser):
             else:
                 expected = {"range": "a number or [low, high]", "pair": "[x, y]", "number": "a number"}[kind]
                 self.error(path + (key,), f"[world]: {key} must be {expected}, got {value!r}")
+        if "walls" in table:
+            walls = self.walls(table["walls"], path + ("walls",))
+            if walls is not None:
+                overrides.update(walls=walls, corridor=None)
         env_options = {}
         for key in _ENV_OPTIONS:
             if key in table:
@@ -111,6 +121,22 @@ class _Parser(StepParser):
         except ValueError as error:
             self.error(path, f"[world]: {error}")
             return None, {}
+
+    def walls(self, value, path: tuple) -> tuple[Wall, ...] | None:
+        """``[ { center = [X, Y], half_extents = [HX, HY] }, ... ]`` as walls, or None after the errors."""
+        expected = "a list of { center = [X, Y], half_extents = [HX, HY] } (metres, half extents > 0)"
+        if not isinstance(value, list):
+            self.error(path, f"[world]: walls must be {expected}, got {value!r}")
+            return None
+        walls = []
+        for k, entry in enumerate(value):
+            ok = (isinstance(entry, dict) and set(entry) == {"center", "half_extents"} and is_pair(entry["center"])
+                  and is_pair(entry["half_extents"]) and min(entry["half_extents"]) > 0)
+            if not ok:
+                self.error(path + (k,), f"[world]: walls[{k}] is {entry!r}; expected {expected}")
+                continue
+            walls.append(Wall(tuple(map(float, entry["center"])), tuple(map(float, entry["half_extents"]))))
+        return tuple(walls) if len(walls) == len(value) else None
 
     def config(self, data: dict, key: str, cls):
         table = self.table(data, key, (), f"[{key}]")

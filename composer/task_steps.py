@@ -9,7 +9,7 @@ from composer.toml_check import TomlChecker, is_number, is_pair
 from primitives import Condition, get_spec, primitive_names
 
 _STEP = ("name", "primitive", "version", "goal", "until", "on_failure", "start_when")
-_UNTIL = ("reached", "timeout", "collision")
+_UNTIL = ("reached", "timeout", "collision", "finished")
 _GOAL_HELP = 'goal = "world", goal = { ahead = METRES } or goal = { point = [X, Y] }'
 _OPS = ("<=", ">=", "==")
 
@@ -43,8 +43,8 @@ class StepParser(TomlChecker):
         if not isinstance(name, str) or not name:
             self.error(path + ("name",), f"{what}: name must be a non-empty string, got {name!r}")
         primitive, version = self.primitive(entry, path, what)
-        goal = self.goal(entry, path, what)
-        until = self.until(entry, path, what)
+        goal = self.goal(entry, path, what, primitive)
+        until = self.until(entry, path, what, maneuver=goal is not None and goal.kind == "maneuver")
         on_failure = entry.get("on_failure", "stop")
         if on_failure not in ON_FAILURE:
             self.error(path + ("on_failure",), f"{what}: on_failure is {on_failure!r}; expected one of: "
@@ -80,8 +80,11 @@ class StepParser(TomlChecker):
                 version = str(extra)
         return name, version
 
-    def goal(self, entry: dict, path: tuple, what: str) -> Goal | None:
-        """``"world"``, ``{ ahead = M }`` or ``{ point = [X, Y] }``."""
+    def goal(self, entry: dict, path: tuple, what: str, primitive: str = "") -> Goal | None:
+        """``"world"``, ``{ ahead = M }`` or ``{ point = [X, Y] }``; a maneuver's ``{ KEY = VALUE }``."""
+        parameter = get_spec(primitive).goal if primitive else None
+        if parameter is not None:
+            return self.maneuver_goal(entry, path, what, primitive, parameter)
         if "goal" not in entry:
             self.error(path, f"{what}: missing field 'goal'; expected {_GOAL_HELP}")
             return None
@@ -95,8 +98,27 @@ class StepParser(TomlChecker):
         self.error(at, f"{what}: goal is {value!r}; expected {_GOAL_HELP} (ahead > 0)")
         return None
 
-    def until(self, entry: dict, path: tuple, what: str) -> Until | None:
-        """The end rule; ``timeout`` is required."""
+    def maneuver_goal(self, entry: dict, path: tuple, what: str, primitive: str, parameter) -> Goal | None:
+        """``{ KEY = VALUE }`` for a maneuver primitive, its value checked against the spec's range."""
+        expected = f"goal = {{ {parameter.describe()} }}"
+        value = entry.get("goal")
+        if not isinstance(value, dict) or set(value) != {parameter.key}:
+            where = path + ("goal",) if "goal" in entry else path
+            self.error(where, f"{what}: {primitive} needs {expected}, got {value!r}")
+            return None
+        try:
+            command = parameter.parse(value[parameter.key])
+        except ValueError as error:
+            self.error(path + ("goal", parameter.key), f"{what}: {primitive} goal: {error}")
+            return None
+        return Goal("maneuver", maneuver=parameter.maneuver, key=parameter.key, written=float(value[parameter.key]),
+                    command=command)
+
+    def until(self, entry: dict, path: tuple, what: str, maneuver: bool = False) -> Until | None:
+        """The end rule; ``timeout`` is required.
+
+        A maneuver's step ends when it is finished (``reached`` is for goal points).
+        """
         if "until" not in entry:
             self.error(path, f"{what}: missing field 'until'; expected until = {{ timeout = STEPS, reached = RADIUS, "
                        "collision = true }} (timeout required)")
@@ -117,12 +139,19 @@ class StepParser(TomlChecker):
         if reached is not None and not (is_number(reached) and reached > 0):
             self.error(at + ("reached",), f"{what}: until.reached must be a radius > 0 (m), got {reached!r}")
             reached = None
+        if maneuver and reached is not None:
+            self.error(at + ("reached",), f"{what}: until.reached is a radius around a goal point; a maneuver's "
+                       "step ends by its finish rule (finished = true, the default for it)")
+            reached = None
         collision = table.get("collision", True)
         if not isinstance(collision, bool):
             self.error(at + ("collision",), f"{what}: until.collision must be true or false, got {collision!r}")
+        finished = table.get("finished", maneuver)
+        if not isinstance(finished, bool):
+            self.error(at + ("finished",), f"{what}: until.finished must be true or false, got {finished!r}")
         if timeout is None:
             return None
-        return Until(int(timeout), None if reached is None else float(reached), bool(collision))
+        return Until(int(timeout), None if reached is None else float(reached), bool(collision), bool(finished))
 
     def conditions(self, entry: dict, path: tuple, what: str) -> tuple[Condition, ...]:
         """The ``start_when`` list of ``{ quantity, op, value }``."""

@@ -82,7 +82,9 @@ class DiffDriveEnv(gym.Env):
 
     ``info`` also holds ``collided`` (touched a wall during the step), ``goal_reached`` (base within
     ``goal_radius`` of the goal), ``goals_reached`` (count in this episode, for the dynamic goal),
-    ``goal`` (task-frame goal x, y), ``goal_distance`` and ``speed`` (planar, m/s).
+    ``goal`` (task-frame goal x, y), ``goal_distance`` and ``speed`` (planar, m/s), and the objective's
+    finish rule: ``finish_error`` and ``settled`` (``envs.Objective``; forward-to-goal: the goal distance
+    and at rest).
 
     ## Arguments
 
@@ -105,7 +107,9 @@ class DiffDriveEnv(gym.Env):
     | ``render_mode``    | str or None    | None        | "rgb_array" (TinyRenderer, headless)              |
 
     ## Version History
-    - v1, later additions that leave every v1 trajectory unchanged: ``info["speed"]``, the
+    - v1, later additions that leave every v1 trajectory unchanged: maneuver distributions
+      (``envs.maneuver``: a goal relative to the start pose, a rolling start), ``info["finish_error"]``
+      and ``info["settled"]``, ``info["speed"]``, the
       ``wheel_friction`` argument (drawn after the other reset draws), world distributions and
       ``Situation.clearance_ahead`` (one exact ray along the nose, for objectives; not observed).
     - v1: an episode depends only on its reset seed and actions: v0 let the contact pairs of earlier
@@ -165,6 +169,7 @@ class DiffDriveEnv(gym.Env):
         self.lidar = Lidar(p, self.car.body, self.car.lidar_link, noise_std=lidar_noise_std, dropout=lidar_dropout)
         self._frame = TaskFrame()
         self._goal = np.zeros(2)
+        self._target_heading = math.nan
         self._start_goal_distance = 1.0
         self._goals_reached = 0
 
@@ -182,9 +187,10 @@ class DiffDriveEnv(gym.Env):
         self._frame = start.frame
         distance = start.goal_distance
         self.car.set_wheel_friction(start.wheel_friction)
-        self.car.place(start.x, start.y, start.yaw)
+        self.car.place(start.x, start.y, start.yaw, start.start_speed)
         self._goals_reached = 0
-        self.set_goal((0.0, distance))
+        self._target_heading = start.target_heading
+        self.set_goal(start.task_goal)
         self._start_goal_distance = distance
         obs, info = self._observe(collided=False)
         return obs, info
@@ -288,6 +294,7 @@ class DiffDriveEnv(gym.Env):
             goal_reached=planar <= self.goal_radius,
             action=np.zeros(2) if action is None else action,
             clearance_ahead=self.lidar.clearance_ahead(),
+            target_heading=self._target_heading,
         )
         obs = np.empty(OBS_SIZE, dtype=np.float32)
         obs[0:3] = position
@@ -304,6 +311,8 @@ class DiffDriveEnv(gym.Env):
             "speed": math.hypot(linear[0], linear[1]),
             "goal": self._goal.copy(),
             "goals_reached": self._goals_reached,
+            "finish_error": float(self.objective.finish_error(s)),
+            "settled": bool(self.objective.settled(s)),
         }
         return obs, info
 

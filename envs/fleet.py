@@ -102,7 +102,7 @@ class Fleet:
             self.lidars[k].noise_std, self.lidars[k].dropout = start.layout.lidar_noise_std, start.layout.lidar_dropout
         car.set_wheel_friction(start.wheel_friction)
         ox, oy, _ = self.origins[k]
-        car.place(ox + start.x, oy + start.y, start.yaw)
+        car.place(ox + start.x, oy + start.y, start.yaw, start.start_speed)
 
     def step(self, actions: np.ndarray, substeps: int) -> np.ndarray:
         """Hold each car's ``[throttle, steering]`` for ``substeps`` physics steps; which cars touched a wall."""

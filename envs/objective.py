@@ -8,6 +8,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+REST_SPEED = 0.05
+"""m/s: at or below this planar speed the car counts as at rest."""
+
 
 @dataclass(frozen=True)
 class Situation:
@@ -26,6 +29,8 @@ class Situation:
         action: (2,) the [throttle, steering] applied during the step, after clipping (zeros at reset).
         clearance_ahead: metres from the lidar straight along the nose to the nearest wall, exact (the
             lidar's blind zone and noise do not apply; not in the observation). Infinite when unknown.
+        target_heading: the task-frame angle (radians, counter-clockwise from +x; pi/2 is +y) the car's
+            nose must end at, for a primitive whose goal is a heading (``turn``); NaN for the others.
     """
 
     position: np.ndarray
@@ -39,6 +44,17 @@ class Situation:
     goal_reached: bool
     action: np.ndarray = field(default_factory=lambda: np.zeros(2))
     clearance_ahead: float = math.inf
+    target_heading: float = math.nan
+
+    @property
+    def speed(self) -> float:
+        """Planar speed of the base (m/s)."""
+        return math.hypot(float(self.linear_velocity[0]), float(self.linear_velocity[1]))
+
+    @property
+    def goal_distance(self) -> float:
+        """Planar distance from the base to the goal (m)."""
+        return math.hypot(float(self.goal[0] - self.position[0]), float(self.goal[1] - self.position[1]))
 
 
 class Objective(ABC):
@@ -49,9 +65,23 @@ class Objective(ABC):
 
     ``goal_feature_kind`` names what ``goal_feature`` reports, so that whoever rebuilds an
     observation outside this env (the composer, in a task step's frame) can compute the same value.
+
+    Its finish rule says when the primitive is done: the car is *finished* while ``finish_error(s)``
+    is within ``finish_tolerance`` (None: the env's goal radius) and it is ``settled(s)``. By default
+    that is forward-to-goal's arrive rule: within the goal radius, at rest. The env reports both in
+    ``info`` (``finish_error``, ``settled``) for the evaluations' arrive rule.
     """
 
     goal_feature_kind: str = "distance"
+    finish_tolerance: float | None = None
+
+    def finish_error(self, s: Situation) -> float:
+        """How far the car is from its goal in the finish rule's unit (default: planar metres)."""
+        return s.goal_distance
+
+    def settled(self, s: Situation) -> bool:
+        """Whether the car is steady enough to finish (default: at rest)."""
+        return s.speed <= REST_SPEED
 
     @abstractmethod
     def reward(self, s: Situation) -> tuple[float, dict[str, float]]:

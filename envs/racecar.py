@@ -88,11 +88,19 @@ class Racecar:
         for joint in _STEERING:
             control(body, joint, pybullet.POSITION_CONTROL, targetPosition=angle)
 
-    def place(self, x: float, y: float, yaw: float) -> None:
-        """Put the car at rest at ``(x, y)`` with its nose pointing at world angle ``yaw``."""
+    def place(self, x: float, y: float, yaw: float, speed: float = 0.0) -> None:
+        """Put the car at ``(x, y)`` with its nose at world angle ``yaw``, at rest or rolling ``speed`` m/s forward.
+
+        A rolling start spins the wheels and the differentials' rings with the base, so the first step
+        does not skid.
+        """
         quat = self._p.getQuaternionFromEuler([0.0, 0.0, yaw])
         self._p.resetBasePositionAndOrientation(self.body, [x, y, REST_HEIGHT], quat)
-        self._p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
+        self._p.resetBaseVelocity(self.body, [speed * math.cos(yaw), speed * math.sin(yaw), 0.0], [0, 0, 0])
+        if speed != 0.0:
+            for joint in (*_WHEELS, *_DRIVEN):
+                angle = self._p.getJointState(self.body, joint)[0]
+                self._p.resetJointState(self.body, joint, angle, speed / WHEEL_RADIUS)
 
     def heading_of(self, orientation) -> float:
         """World yaw (radians) of the car's nose for a base orientation quaternion."""

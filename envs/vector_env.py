@@ -48,7 +48,8 @@ class DiffDriveVectorEnv(VectorEnv):
 
     ## Info
     Arrays over cars, each with its ``_<key>`` mask: ``collided``, ``goal_reached``, ``goal_distance``,
-    ``speed``, ``goals_reached``, ``goal`` ``(n, 2)`` and every ``reward_<component>`` of the objective.
+    ``speed``, ``goals_reached``, ``goal`` ``(n, 2)``, ``finish_error``, ``settled`` and every
+    ``reward_<component>`` of the objective.
 
     ## Equivalence with ``DiffDriveEnv``
     Car k draws its episode from its seed exactly as ``DiffDriveEnv`` does (``envs.episode.draw_episode``):
@@ -127,6 +128,7 @@ class DiffDriveVectorEnv(VectorEnv):
         self._frames = FrameBatch([TaskFrame()] * num_envs)
         self._goals = np.zeros((num_envs, 2))
         self._start_goal_distances = np.ones(num_envs)
+        self._target_headings = np.full(num_envs, np.nan)
         self._goals_reached = np.zeros(num_envs, dtype=np.int64)
         self._elapsed = np.zeros(num_envs, dtype=np.int64)
         self._autoreset = np.zeros(num_envs, dtype=bool)
@@ -240,7 +242,8 @@ class DiffDriveVectorEnv(VectorEnv):
         self._goals_reached[k] = 0
         self._elapsed[k] = 0
         self._start_goal_distances[k] = start.goal_distance
-        self.set_goal(k, (0.0, start.goal_distance))
+        self._target_headings[k] = start.target_heading
+        self.set_goal(k, start.task_goal)
 
     def _reset_same_step(self, obs: np.ndarray, info: dict, done: np.ndarray) -> tuple[np.ndarray, dict]:
         cars = np.flatnonzero(done)
@@ -282,7 +285,8 @@ class DiffDriveVectorEnv(VectorEnv):
                       angular_velocity=angular[i], goal=goals[i],
                       start_goal_distance=float(self._start_goal_distances[k]),
                       top_speed=TOP_SPEED, collided=bool(collided[i]), goal_reached=bool(reached[i]),
-                      action=actions[i], clearance_ahead=float(clearance[i]))
+                      action=actions[i], clearance_ahead=float(clearance[i]),
+                      target_heading=float(self._target_headings[k]))
             for i, k in enumerate(cars)
         ]
         obs = np.empty((m, OBS_SIZE), dtype=np.float32)
@@ -300,6 +304,8 @@ class DiffDriveVectorEnv(VectorEnv):
             "speed": np.hypot(linear[:, 0], linear[:, 1]),
             "goal": goals,
             "goals_reached": self._goals_reached[cars].copy(),
+            "finish_error": np.array([self.objective.finish_error(s) for s in situations], dtype=np.float64),
+            "settled": np.array([self.objective.settled(s) for s in situations], dtype=bool),
         }
         return obs, info, situations
 

@@ -43,6 +43,10 @@ class EpisodeLayout:
         goal: (x, y) world goal position.
         lidar_noise_std, lidar_dropout: the lidar's range noise (m) and dropout probability.
         wheel_friction: multiplier of the URDF wheels' lateral friction.
+        back_gap: metres from the start to the back wall's face.
+        maneuver: for a maneuver's episode (``envs.maneuver``), its kind; None: the goal is ``goal``.
+        command: the maneuver's goal (radians of heading change, or metres).
+        start_speed: m/s forward along the nose at the start.
     """
 
     half_width: float
@@ -55,6 +59,10 @@ class EpisodeLayout:
     lidar_noise_std: float
     lidar_dropout: float
     wheel_friction: float
+    back_gap: float = 1.0
+    maneuver: str | None = None
+    command: float = 0.0
+    start_speed: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -198,7 +206,7 @@ class MovableWalls:
         where = [
             (-w, side_y) if layout.side_walls else None,
             (w, side_y) if layout.side_walls else None,
-            (0.0, -BACK_GAP - _THICK) if layout.back_wall else None,
+            (0.0, -layout.back_gap - _THICK) if layout.back_wall else None,
             (0.0, layout.front_wall + _THICK) if layout.front_wall is not None else None,
         ]
         ox, oy = self._origin
@@ -226,14 +234,27 @@ VARIED_BLOCKED_35 = replace(
 )
 
 WORLD_DISTRIBUTIONS: dict[str, WorldDistribution] = {d.name: d for d in (VARIED, VARIED_BLOCKED, VARIED_BLOCKED_35)}
-"""Every world distribution by name."""
+"""Every world distribution by name (primitives add theirs with ``register_world_distribution``)."""
+
+
+def register_world_distribution(distribution) -> None:
+    """Make ``distribution`` (anything with ``name`` and ``sample(rng) -> EpisodeLayout``) a world name.
+
+    Idempotent for the same object; another distribution under a taken name is refused.
+    """
+    from envs.worlds import WORLDS
+
+    taken = WORLD_DISTRIBUTIONS.get(distribution.name)
+    if taken is not None and taken != distribution or distribution.name in WORLDS:
+        raise ValueError(f"a world named {distribution.name!r} is already registered")
+    WORLD_DISTRIBUTIONS[distribution.name] = distribution
 
 
 def resolve_world(world):
     """A ``World`` or ``WorldDistribution`` by name (or as given), or a ValueError listing every name."""
     from envs.worlds import WORLDS, World
 
-    if isinstance(world, World | WorldDistribution):
+    if isinstance(world, World) or hasattr(world, "sample"):
         return world
     if world in WORLDS:
         return WORLDS[world]

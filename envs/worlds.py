@@ -57,8 +57,9 @@ class World:
     The start pose is the nominal ``start`` (x, y) plus a uniform offset within ``start_jitter``
     (x, y in metres) and a heading of +y plus a uniform offset within ``yaw_jitter`` (radians). The
     goal lies straight up the path from the start, ``goal_distance`` metres ahead, drawn uniformly
-    from the range. When ``goal_advance`` is set, the goal moves that far forward every time the car
-    comes within the goal radius (the thesis's dynamic goal).
+    from the range, unless ``goal_point`` fixes it (x, y): then the task frame points from the start at
+    it. When ``goal_advance`` is set, the goal moves that far forward every time the car comes within
+    the goal radius (the thesis's dynamic goal).
     """
 
     name: str
@@ -72,6 +73,8 @@ class World:
     tags: tuple[str, ...] = field(default=())
     corridor: Corridor | None = None
     """when set, ``walls`` are this corridor's (``vary_world`` changes its width and walls)"""
+    goal_point: tuple[float, float] | None = None
+    """when set, the goal stands here (world x, y) instead of ``goal_distance`` straight ahead"""
 
     def __post_init__(self) -> None:
         if self.corridor is not None:
@@ -160,6 +163,17 @@ CONTINUOUS_PATH = World(
 
 WORLDS: dict[str, World] = {w.name: w for w in (TRAINING, DYNAMIC_GOAL, BOUNDARY_FREE, CONTINUOUS_PATH)}
 """Every world by name."""
+
+
+def register_world(world: World) -> None:
+    """Make ``world`` known by its name (e.g. a compound task's arena, tagged ``"task"``).
+
+    Idempotent for equal worlds; another world under a taken name is refused.
+    """
+    taken = WORLDS.get(world.name)
+    if taken is not None and taken != world:
+        raise ValueError(f"a different world named {world.name!r} is already registered")
+    WORLDS[world.name] = world
 
 
 def get_world(name: str) -> World:

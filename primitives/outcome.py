@@ -11,8 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-REST_SPEED = 0.05
-"""m/s: at or below this planar speed the car counts as at rest."""
+from envs.objective import REST_SPEED
 
 OUTCOMES = ("arrived", "passed-through", "collided", "short")
 """An episode's verdict: arrived; entered the goal radius without arriving; collided before either;
@@ -41,15 +40,20 @@ class ArrivalTracker:
     collided: bool = False
     final_distance: float = math.inf
 
-    def update(self, distance: float, speed: float, collided: bool = False) -> None:
-        """One step's distance to the goal (m), planar speed (m/s) and collision flag."""
+    def update(self, distance: float, speed: float, collided: bool = False, settled: bool | None = None) -> None:
+        """One step's distance to the goal (m), planar speed (m/s) and collision flag.
+
+        ``settled`` replaces "at rest" (speed <= ``rest_speed``) for a primitive with its own finish rule
+        (``envs.Objective.settled``; the distance is then its ``finish_error``, the radius its tolerance).
+        """
         self.steps += 1
         inside = distance <= self.radius
         self.entered |= inside
         self.collided |= bool(collided)
+        at_rest = speed <= self.rest_speed if settled is None else bool(settled)
         if not inside or collided:
             self.arrived_at = None
-        elif self.arrived_at is None and speed <= self.rest_speed:
+        elif self.arrived_at is None and at_rest:
             self.arrived_at = self.steps
         self.final_distance = float(distance)
 

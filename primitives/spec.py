@@ -40,6 +40,46 @@ class Condition:
 
 
 @dataclass(frozen=True)
+class GoalParameter:
+    """A maneuver primitive's goal as a task file writes it, e.g. ``goal = { heading = 90 }``.
+
+    The value's magnitude must lie in [``low``, ``high``] (``unit``), and it may be negative only when
+    ``signed`` (a right turn). ``scale`` converts it to the maneuver's command (``envs.maneuver``):
+    degrees to radians for ``turn``, 1 for metres.
+    """
+
+    key: str
+    maneuver: str
+    unit: str
+    low: float
+    high: float
+    signed: bool = False
+    scale: float = 1.0
+    description: str = ""
+
+    def parse(self, value: Any) -> float:
+        """The command for a task file's ``value``; ValueError saying what is allowed."""
+        allowed = self.describe()
+        if isinstance(value, bool) or not isinstance(value, int | float) or value != value:
+            raise ValueError(f"{self.key} must be a number: {allowed}; got {value!r}")
+        magnitude = abs(float(value))
+        if (value < 0 and not self.signed) or not self.low <= magnitude <= self.high:
+            raise ValueError(f"{self.key} = {value!r} is out of range: {allowed}")
+        return float(value) * self.scale
+
+    def describe(self) -> str:
+        """One line, e.g. ``"heading = ±30 to ±120 deg (positive turns left)"``."""
+        sign = "±" if self.signed else ""
+        extra = f" ({self.description})" if self.description else ""
+        return f"{self.key} = {sign}{self.low:g} to {sign}{self.high:g} {self.unit}{extra}"
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready form (the manifest's)."""
+        return {"key": self.key, "maneuver": self.maneuver, "unit": self.unit, "low": self.low, "high": self.high,
+                "signed": self.signed, "scale": self.scale, "description": self.description}
+
+
+@dataclass(frozen=True)
 class TrainingSetup:
     """Where a preset trains and on what reward: a world (or world distribution) and env arguments.
 
@@ -86,6 +126,10 @@ class PrimitiveSpec:
         make_vector_env: ``make_vector_env(num_envs, world, max_episode_steps=..., autoreset_mode=..., **kwargs)
             -> gymnasium.vector.VectorEnv``: ``num_envs`` of its env in one simulator (``make_vector``); None
             if it has none.
+        goal: a maneuver's goal parameter (``GoalParameter``: ``turn``'s heading, ``reverse``'s distance);
+            None: a goal point (``goal = { ahead = M }``, ``{ point = [X, Y] }`` or ``"world"``).
+        finish_speed: (low, high) m/s the car may move at when the primitive finishes by its rule, for the
+            composer's chaining check.
     """
 
     name: str
@@ -113,6 +157,8 @@ class PrimitiveSpec:
     measure: Callable[[], Any] | None = None
     extra_worlds: tuple[str, ...] = ()
     make_vector_env: Callable[..., gym.vector.VectorEnv] | None = None
+    goal: GoalParameter | None = None
+    finish_speed: tuple[float, float] = (0.0, 0.05)
 
     def run_setup(
         self,
@@ -123,13 +169,16 @@ class PrimitiveSpec:
     ) -> tuple[str, dict[str, Any], int]:
         """A run's (world, env kwargs, episode limit): the preset's setup with explicit choices on top.
 
-        An unknown world is refused with the known ones; ``env_kwargs`` add to (and override) the
-        preset's.
+        An unknown world is refused with the known ones (a registered world tagged ``"task"``, a compound
+        task's arena, is known to every primitive); ``env_kwargs`` add to (and override) the preset's.
         """
+        from envs import WORLDS
+
         setup = self.training.get(preset, TrainingSetup(self.train_world))
         world = world or setup.world
         known = list(dict.fromkeys([self.train_world, *(t.world for t in self.training.values()),
-                                    *self.transfer_worlds, *self.extra_worlds]))
+                                    *self.transfer_worlds, *self.extra_worlds,
+                                    *(w.name for w in WORLDS.values() if "task" in w.tags)]))
         if world not in known:
             raise ValueError(f"primitive {self.name!r} has no world {world!r}; expected one of {', '.join(known)}")
         steps = self.max_episode_steps if max_episode_steps is None else int(max_episode_steps)

@@ -25,7 +25,8 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     show = subparsers.add_parser(
         "show",
         help="print an exported version's manifest",
-        description="Print the manifest of NAME@VERSION (default: the latest version) and check its hash.",
+        description="Print the manifest of NAME@VERSION (default: the latest version) and check its hash; a "
+        "primitive not exported yet prints its goal, conditions and worlds.",
     )
     show.add_argument("ref", metavar="NAME[@VERSION]", help="e.g. forward-to-goal or forward-to-goal@3")
     show.add_argument("--json", action="store_true", help="print the manifest as JSON")
@@ -63,8 +64,34 @@ def list_handler(args: argparse.Namespace) -> int:
     print(f"store: {store.root}")
     print(format_table(rows[0], rows[1:]))
     for name in primitive_names():
-        print(f"  {name}: {get_spec(name).description}")
+        print()
+        print(format_spec(get_spec(name), sorted(index.get(name, {}))))
     return 0
+
+
+def format_spec(spec, versions: list) -> str:
+    """A registered primitive as readable lines: its goal, conditions, worlds and exported versions."""
+    if spec.goal is not None:
+        goal = f"{{ {spec.goal.describe()} }}, relative to the car's pose when it starts"
+    else:
+        goal = '{ ahead = M }, { point = [X, Y] } or "world": a goal point'
+    rows = [
+        ("goal", goal),
+        ("frame", spec.frame),
+        ("initiation", _conditions([c.to_dict() for c in spec.initiation])),
+        ("success", _conditions([c.to_dict() for c in spec.success])),
+        ("termination", _conditions([c.to_dict() for c in spec.termination])),
+        ("trains in", f"{spec.train_world} (preset tuned: {spec.run_setup('tuned')[0]})"),
+        ("evaluated in", ", ".join(spec.transfer_worlds)),
+        ("scripted", spec.baseline.__name__ if spec.baseline is not None else "none"),
+        ("versions", ", ".join(map(str, versions)) or "none exported yet"),
+    ]
+    width = max(len(key) for key, _ in rows)
+    lines = [f"{spec.name}: {spec.description}"]
+    for key, value in rows:
+        values = value if isinstance(value, list) else [value]
+        lines += [f"  {(key if i == 0 else '').ljust(width)}  {v}" for i, v in enumerate(values)]
+    return "\n".join(lines)
 
 
 def _conditions(conditions: list[dict[str, Any]]) -> list[str]:
@@ -72,6 +99,16 @@ def _conditions(conditions: list[dict[str, Any]]) -> list[str]:
         f"{c['quantity']} {c['op']} {c['value']:g}" + (f"  ({c['description']})" if c.get("description") else "")
         for c in conditions
     ] or ["none"]
+
+
+def _goal_value(manifest: dict[str, Any]) -> str:
+    feature = manifest.get("goal_feature", "distance")
+    line = f"obs[7] is the goal {feature} ({'rad' if feature == 'heading-error' else 'm'})"
+    goal = manifest.get("goal")
+    if goal:
+        sign = "±" if goal["signed"] else ""
+        line += f"; task files give {goal['key']} = {sign}{goal['low']:g} to {sign}{goal['high']:g} {goal['unit']}"
+    return line
 
 
 def format_manifest(manifest: dict[str, Any], integrity: str) -> str:
@@ -112,7 +149,7 @@ def format_manifest(manifest: dict[str, Any], integrity: str) -> str:
             f"{sensor.get('min_range_m')}-{sensor.get('max_range_m')} m",
         ),
         ("  hash", obs["hash"]),
-        ("  goal value", f"obs[7] is the goal {manifest.get('goal_feature', 'distance')} (m)"),
+        ("  goal value", _goal_value(manifest)),
         ("action", f"({action['size']},) {action['dtype']}: {bounds}"),
         ("initiation", _conditions(manifest["initiation"])),
         ("termination", _conditions(manifest["termination"])),
@@ -139,8 +176,12 @@ def format_manifest(manifest: dict[str, Any], integrity: str) -> str:
 def show_handler(args: argparse.Namespace) -> int:
     """Run ``primitives show``; exits 1 when actor.onnx does not match its recorded sha256."""
     from primitives.export import ArtifactStore
+    from primitives.registry import get_spec
 
     store = ArtifactStore(args.store)
+    if "@" not in args.ref and not store.index().get(args.ref) and not args.json:
+        print(format_spec(get_spec(args.ref), []))  # registered but not exported: its spec alone
+        return 0
     name, version = store.resolve(args.ref)
     manifest = store.manifest(f"{name}@{version}")
     onnx_path = store.version_dir(name, version) / manifest["onnx"]["file"]

@@ -18,8 +18,11 @@ seed              training seed
 training_steps    environment steps the exported actor was trained for (its evaluation's step)
 evaluation        the run's best/evaluation.json (mean_reward, std_reward, success_rate, ...)
 source_run        path, name, world, total_steps and the full config of the run
-goal_feature      what obs[7] holds for this actor: "distance" (the thesis's) or "signed-distance"
-                  (negative past the goal); optional, "distance" when absent (older exports)
+goal_feature      what obs[7] holds for this actor: "distance" (the thesis's), "signed-distance"
+                  (negative past the goal) or "heading-error" (a turn's, rad); optional, "distance"
+                  when absent (older exports)
+goal              a maneuver's goal parameter (``GoalParameter.to_dict()``: key, maneuver, unit,
+                  range), or null for a goal point; optional
 package_version   version of diffdrive-primitives that exported it
 onnx              file, sha256, opset, input and output names, parity (max |ort - torch|)
 """
@@ -118,6 +121,7 @@ def build_manifest(
             "config": dict(config),
         },
         "goal_feature": goal_feature_kind(spec, config),
+        "goal": None if spec.goal is None else spec.goal.to_dict(),
         "package_version": package_version(),
         "onnx": {
             "file": ONNX_FILE,

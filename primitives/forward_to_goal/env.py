@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import inspect
-
-import gymnasium as gym
-
-from envs import DiffDriveEnv, DiffDriveVectorEnv, World
+from primitives.env_factory import env_makers
+from primitives.env_factory import register_gym_ids as register_ids
 from primitives.forward_to_goal.objective import ANGULAR_THRESHOLD, ArriveObjective, ForwardToGoalObjective
 
 MAX_EPISODE_STEPS = 400
@@ -22,28 +19,6 @@ GYM_IDS: dict[str, str] = {
     "continuous-path": "DiffDrive/ContinuousPath-v1",
 }
 """World name -> gymnasium id."""
-
-
-def make_env(world: str | World = "training", **kwargs) -> DiffDriveEnv:
-    """A ``DiffDriveEnv`` in ``world`` (a name, ``World`` or ``WorldDistribution``), no time limit.
-
-    ``kwargs`` are ``make_objective``'s (the reward and its settings) and ``DiffDriveEnv``'s.
-    """
-    objective_kwargs, env_kwargs = _split(kwargs, DiffDriveEnv)
-    return DiffDriveEnv(world, make_objective(**objective_kwargs, goal_radius=env_kwargs.get("goal_radius", 0.5)),
-                        **env_kwargs)
-
-
-def make_vector_env(num_envs: int, world: str | World = "training", **kwargs) -> DiffDriveVectorEnv:
-    """``num_envs`` cars of ``make_env(world, **kwargs)`` in one PyBullet world (``envs.DiffDriveVectorEnv``).
-
-    ``kwargs`` may also hold ``max_episode_steps`` (default 400) and ``autoreset_mode``; this is the ids'
-    ``vector_entry_point``: ``gymnasium.make_vec("DiffDrive/ForwardToGoal-v1", num_envs=16,
-    vectorization_mode="vector_entry_point")``.
-    """
-    objective_kwargs, env_kwargs = _split(kwargs, DiffDriveVectorEnv)
-    objective = make_objective(**objective_kwargs, goal_radius=env_kwargs.get("goal_radius", 0.5))
-    return DiffDriveVectorEnv(num_envs, world, objective, **env_kwargs)
 
 
 def make_objective(
@@ -82,24 +57,17 @@ def make_objective(
     raise ValueError(f"unknown forward-to-goal reward {reward!r}; expected one of {', '.join(REWARDS)}")
 
 
-def _split(kwargs: dict, env_class: type) -> tuple[dict, dict]:
-    """``kwargs`` as (``make_objective``'s, ``env_class``'s); an unknown name raises, listing every known one."""
-    own = [name for name in inspect.signature(make_objective).parameters if name != "goal_radius"]
-    known = [name for name in inspect.signature(env_class).parameters if name not in ("num_envs", "world", "objective")]
-    unknown = sorted(set(kwargs) - set(own) - set(known))
-    if unknown:
-        raise ValueError(f"unknown env argument(s) {unknown}; known: {', '.join(own + known)}")
-    return {k: v for k, v in kwargs.items() if k in own}, {k: v for k, v in kwargs.items() if k not in own}
-
-
 def register_gym_ids() -> None:
     """Register every world's id (idempotent)."""
-    for world, env_id in GYM_IDS.items():
-        if env_id not in gym.registry:
-            gym.register(
-                id=env_id,
-                entry_point="primitives.forward_to_goal.env:make_env",
-                vector_entry_point="primitives.forward_to_goal.env:make_vector_env",
-                kwargs={"world": world},
-                max_episode_steps=MAX_EPISODE_STEPS,
-            )
+    register_ids(GYM_IDS, __name__, MAX_EPISODE_STEPS)
+
+
+make_env, make_vector_env = env_makers(make_objective, "training")
+make_env.__doc__ = """A forward-to-goal ``DiffDriveEnv`` in ``world`` (a name, ``World`` or distribution).
+
+No time limit; ``kwargs`` are ``make_objective``'s (the reward and its settings) and ``DiffDriveEnv``'s."""
+make_vector_env.__doc__ = """``num_envs`` cars of ``make_env(world, **kwargs)`` in one PyBullet world.
+
+``kwargs`` may also hold ``max_episode_steps`` (default 400) and ``autoreset_mode``; this is the ids'
+``vector_entry_point``: ``gymnasium.make_vec("DiffDrive/ForwardToGoal-v1", num_envs=16,
+vectorization_mode="vector_entry_point")``."""

@@ -68,6 +68,17 @@ def _read_blob(path: Path) -> dict[str, Any]:
     return torch.load(io.BytesIO(read_verified(path)), map_location="cpu", weights_only=True)
 
 
+def read_source_networks(run_dir: str | Path) -> dict[str, Any]:
+    """The networks (``TD3.state_dict``) of ``run_dir``'s newest checkpoint, for a warm start (``init_from``)."""
+    files = checkpoint_files(RunLayout(Path(run_dir)))
+    if not files:
+        raise ValueError(f"init_from {str(run_dir)!r} holds no checkpoint; expected a TD3 or DDPG run directory")
+    try:
+        return _read_blob(files[-1][1])["algorithm"]
+    except Exception as error:  # a corrupt or foreign file: say which and why
+        raise ValueError(f"init_from: cannot read {files[-1][1]}: {error}") from None
+
+
 def last_good_checkpoint(layout: RunLayout, before: int) -> str:
     """The newest checkpoint older than step ``before`` whose file and replay chunks are intact, as advice."""
     for step, path in reversed(checkpoint_files(layout)):

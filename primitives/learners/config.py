@@ -27,7 +27,7 @@ class LearnerConfig(Hyperparameters):
     added_fields: ClassVar[dict[str, Any]] = {
         "warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
         "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
-        "symmetric_actor": False, "prior_bc_weight": 0.0, "num_envs": 1, "updates_per_step": 1.0,
+        "symmetric_actor": False, "prior_bc_weight": 0.0, "num_envs": 1, "updates_per_step": 1.0, "init_from": "",
     }
 
     seed: int = hyperparameter(0, "seed of every random stream: networks, exploration, replay sampling, the env (SEED)")
@@ -94,6 +94,10 @@ class LearnerConfig(Hyperparameters):
     updates_per_step: float = hyperparameter(
         1.0, "gradient updates per env step (per car): each step of num_envs cars runs num_envs x this, the "
         "fraction carried over"
+    )
+    init_from: str = hyperparameter(
+        "", "warm start: a training run directory whose last checkpoint's actor and critics (not their optimisers, "
+        "normaliser or replay) this run starts from, e.g. another primitive's; empty: from scratch"
     )
     eval_every: int = hyperparameter(5_000, "environment steps between deterministic evaluations (EVAL_FREQUENCY)")
     eval_episodes: int = hyperparameter(10, "episodes per evaluation (section 5.1)")

@@ -27,8 +27,9 @@ class Evaluation:
         episode_rewards: each episode's total reward.
         episode_lengths: each episode's steps.
         success_rate: share of episodes that arrived: came to rest within the goal radius and stayed
-            (``primitives.outcome.ArrivalTracker``, on ``info["goal_distance"]`` and ``info["speed"]``);
-            an env without those reports falls back to ``info["goal_reached"]`` at some step.
+            (``primitives.outcome.ArrivalTracker``, on ``info["finish_error"]`` and ``info["settled"]``, the
+            objective's finish rule, else ``info["goal_distance"]`` and ``info["speed"]``); an env without
+            those reports falls back to ``info["goal_reached"]`` at some step.
         collision_rate: share of episodes with a collision (``info["collided"]``).
         pass_through_rate: share that entered the goal radius without arriving.
         mean_final_distance: mean distance to the goal at the episodes' ends (m; NaN without it).
@@ -58,7 +59,7 @@ def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int,
     A ``tracer`` keeps what the episodes did (paths, the first in full) for the training recording.
     """
     rewards, lengths, successes, collisions, passes, finals = [], [], [], [], [], []
-    radius = float(getattr(env.unwrapped, "goal_radius", 0.5))
+    radius = finish_radius(env)
     for seed in seeds:
         obs, _ = env.reset(seed=int(seed))
         total, length, reached = 0.0, 0, False
@@ -72,8 +73,8 @@ def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int,
             total += float(reward)
             length += 1
             reached = reached or bool(info.get("goal_reached", False))
-            tracker.update(float(info.get("goal_distance", np.nan)), float(info.get("speed", np.nan)),
-                           bool(info.get("collided", False)))
+            tracker.update(float(info.get("finish_error", info.get("goal_distance", np.nan))),
+                           float(info.get("speed", np.nan)), bool(info.get("collided", False)), info.get("settled"))
             if tracer is not None:
                 tracer.observe(env, obs, float(reward), info)
             if terminated or truncated:
@@ -99,6 +100,13 @@ def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int,
         pass_through_rate=float(np.mean(passes)),
         mean_final_distance=float(np.mean(finals)),
     )
+
+
+def finish_radius(env) -> float:
+    """The tolerance of ``env``'s finish rule: its objective's ``finish_tolerance``, else its goal radius."""
+    unwrapped = getattr(env, "unwrapped", env)
+    tolerance = getattr(getattr(unwrapped, "objective", None), "finish_tolerance", None)
+    return float(tolerance if tolerance is not None else getattr(unwrapped, "goal_radius", 0.5))
 
 
 def record_evaluation(result: Evaluation, actor: Actor, layout, metrics, best: dict | None) -> dict | None:

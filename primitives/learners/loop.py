@@ -50,6 +50,7 @@ from primitives.learners.checkpoint import (
     capture_rng,
     load_latest_checkpoint,
     load_replay,
+    read_source_networks,
     restore_rng,
     save_checkpoint,
 )
@@ -109,6 +110,8 @@ class OffPolicyTrainer:
         self.env = self._build_env(config, async_env)
         self.action_dim = len(spec.action_low)
         self.algorithm = build_algorithm(config.algo, spec.obs_size, self.action_dim, hp)
+        if hp.init_from:
+            self.algorithm.load_networks(read_source_networks(hp.init_from))
         self.rng = np.random.default_rng(np.random.SeedSequence(hp.seed, spawn_key=(1,)))
         self.buffer = ReplayBuffer(
             hp.buffer_size, spec.obs_size, self.action_dim, np.random.SeedSequence(hp.seed, spawn_key=(2,))

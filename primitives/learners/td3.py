@@ -108,6 +108,27 @@ class TD3(OffPolicyAlgorithm):
             "updates": self.updates,
         }
 
+    def load_networks(self, state: dict[str, Any]) -> None:
+        """Start from another run's networks (``state_dict``'s): a warm start.
+
+        The actor, the critics and their targets take ``state``'s weights; the observation normaliser,
+        the optimisers and the update count stay this run's own (another primitive's observations have
+        other statistics). A network whose shapes differ raises ValueError naming the first mismatch.
+        """
+        for name in ("actor", "actor_target", "critic", "critic_target"):
+            network = getattr(self, name)
+            own = network.state_dict()
+            theirs = {k: v for k, v in state[name].items() if not k.startswith("normalizer.")}
+            for key, value in theirs.items():
+                if key not in own or own[key].shape != value.shape:
+                    expected = tuple(own[key].shape) if key in own else "no such parameter"
+                    raise ValueError(f"cannot warm-start the {name}: {key} has shape {tuple(value.shape)} there, "
+                                     f"expected {expected} (same networks and encoder width needed)")
+            own.update(theirs)
+            network.load_state_dict(own)
+        for trained in (self._actor, self._critic, self._actor_target, self._critic_target):
+            trained.sync()
+
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore what ``state_dict`` returned."""
         self.actor.load_state_dict(state["actor"])

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from _composer_support import Constant, Seek, Spy, Ticks, build_task, make_skill, two_leg_task
 
-from composer import TaskRunner, make_task_env, transfer_task
+from composer import TaskRunner, transfer_task
 from envs import OBS_LAYOUT
 
 
@@ -92,12 +92,14 @@ def test_a_step_whose_start_conditions_never_hold_waits_then_fails():
     assert step.failed_conditions[0].startswith("speed >= 0.5 (is 0.0")
 
 
-def test_a_one_step_world_goal_task_scores_exactly_as_the_env_does():
+def test_a_one_step_world_goal_task_scores_exactly_as_the_primitives_env_does():
+    from primitives.forward_to_goal.env import make_env
+
     task = transfer_task("continuous-path", episode_steps=60)
     ticks = Ticks()
     with TaskRunner(task, [make_skill(Seek())], observer=ticks) as runner:
         result = runner.run_episode(0, seed=4)
-    env = make_task_env(task)
+    env = make_env(task.world, terminate_on_collision=False)
     env.reset(seed=4)
     rewards = [env.step(t.action.astype(np.float32))[1] for t in ticks.ticks]
     env.close()

@@ -43,8 +43,9 @@ def test_refs_and_the_scripted_skill():
         parse_skill_ref("forward-to-goal@")
     scripted = scripted_skill()
     assert scripted.ref == "forward-to-goal@scripted" and scripted.initiation == SPEC.initiation
-    with pytest.raises(ValueError, match="unknown primitive 'turn'"):
-        scripted_skill("turn")
+    with pytest.raises(ValueError, match="unknown primitive 'swim'"):
+        scripted_skill("swim")
+    assert scripted_skill("turn").policy.__class__.__name__ == "TurnController"
 
 
 def test_skills_for_loads_each_version_once_and_names_the_line_of_a_failure():
