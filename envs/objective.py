@@ -94,3 +94,9 @@ class Objective(ABC):
     @abstractmethod
     def goal_feature(self, s: Situation) -> float:
         """The observation's goal value (the thesis's "distance to goal")."""
+
+
+def signed_goal_distance(position, goal) -> float:
+    """Planar distance from ``position`` to ``goal`` (task frame, goal on +y), negative once past it along +y."""
+    distance = math.hypot(float(goal[0] - position[0]), float(goal[1] - position[1]))
+    return -distance if float(goal[1] - position[1]) < 0.0 else distance

@@ -1,8 +1,7 @@
 """``maneuver-heading`` and ``maneuver-distance``: a maneuver's observation seen from the car, with its mirror.
 
 The maneuvers' goals are relative to the car's start pose, so what a controller needs is the goal value,
-where the car is and how it faces in the task frame, how it moves in its own frame, and the lidar's
-ranges (the hit points in task-frame coordinates repeat the ranges):
+where the car is and how it faces in the task frame and how it moves in its own frame:
 
 | Output | Meaning                                                                  | Unit  |
 |--------|--------------------------------------------------------------------------|-------|
@@ -11,11 +10,15 @@ ranges (the hit points in task-frame coordinates repeat the ranges):
 | 3-4    | sine and cosine of the nose's angle from the task frame's +y             | -     |
 | 5-6    | velocity along and across the nose                                       | m/s   |
 | 7      | yaw rate                                                                 | rad/s |
-| 8-107  | lidar hit fractions (the observation's 100)                              | -     |
 
-The left-right mirror (``mirror()``, for ``Actor(symmetric=True)``) flips outputs 1, 3, 6 and 7 and
-reverses the lidar's rays; ``maneuver-heading`` (``turn``) flips the goal value too: a left turn's
-mirror is a right turn. A symmetric actor then turns left exactly as it turns right.
+Not the lidar: a maneuver needs none (its task gives it room, the composer's guard watches the walls),
+and a turn that read it failed where the walls stood nearer than in its training distribution: an actor
+with the lidar (seed 1, 100% finished in its own worlds) timed out in 3 of 5 episodes of the L-corridor,
+whose walls stand 1 m from the car, overshooting the heading by 0.3 rad and not coming back.
+
+The left-right mirror (``mirror()``, for ``Actor(symmetric=True)``) flips outputs 1, 3, 6 and 7;
+``maneuver-heading`` (``turn``) flips the goal value too: a left turn's mirror is a right turn. A
+symmetric actor then turns left exactly as it turns right.
 """
 
 from __future__ import annotations
@@ -23,14 +26,14 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from envs import NUM_RAYS, OBS_LAYOUT, OBS_SIZE
-from primitives.forward_to_goal.features import _mirror
+from envs import OBS_SIZE
+from primitives.learners.encoders import mirror_reflection
 
-OUT_DIM = 8 + NUM_RAYS
+OUT_DIM = 8
 
 
 class ManeuverEncoder(nn.Module):
-    """``(batch, 414) -> (batch, 108)``: the table above; ``goal_is_odd``: the goal value flips in the mirror."""
+    """``(batch, 414) -> (batch, 8)``: the table above; ``goal_is_odd``: the goal value flips in the mirror."""
 
     action_mirror = (1.0, -1.0)
     """throttle kept, steering turned round by the left-right mirror"""
@@ -41,10 +44,9 @@ class ManeuverEncoder(nn.Module):
         if obs_dim != OBS_SIZE:
             raise ValueError(f"the maneuver encoders read the {OBS_SIZE} observation values, got obs_dim {obs_dim}")
         self.obs_dim, self.out_dim = obs_dim, OUT_DIM
-        self._lidar = OBS_LAYOUT["lidar_hit_fraction"]
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        """Features ``(batch, 108)`` for observations ``(batch, 414)``."""
+        """Features ``(batch, 8)`` for observations ``(batch, 414)``."""
         qx, qy, qz, qw = obs[:, 3], obs[:, 4], obs[:, 5], obs[:, 6]
         cos_yaw = 1.0 - 2.0 * (qy * qy + qz * qz)
         sin_yaw = 2.0 * (qw * qz + qx * qy)
@@ -54,12 +56,11 @@ class ManeuverEncoder(nn.Module):
         forward = cos_yaw * vx + sin_yaw * vy
         lateral = -sin_yaw * vx + cos_yaw * vy
         # the nose's angle from +y: sin(yaw - pi/2) = -cos(yaw), cos(yaw - pi/2) = sin(yaw)
-        scalars = torch.stack([obs[:, 7], obs[:, 0], obs[:, 1], -cos_yaw, sin_yaw, forward, lateral, obs[:, 13]], dim=1)
-        return torch.cat([scalars, obs[:, self._lidar]], dim=1)
+        return torch.stack([obs[:, 7], obs[:, 0], obs[:, 1], -cos_yaw, sin_yaw, forward, lateral, obs[:, 13]], dim=1)
 
     def mirror(self) -> tuple[torch.Tensor, torch.Tensor]:
         """Index and sign of the left-right reflection."""
-        return _mirror(self.out_dim, (0, 1, 3, 6, 7) if self.goal_is_odd else (1, 3, 6, 7), 8)
+        return mirror_reflection(self.out_dim, (0, 1, 3, 6, 7) if self.goal_is_odd else (1, 3, 6, 7))
 
 
 class HeadingManeuverEncoder(ManeuverEncoder):

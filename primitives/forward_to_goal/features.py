@@ -40,18 +40,10 @@ import torch
 from torch import nn
 
 from envs import NUM_RAYS, OBS_LAYOUT, OBS_SIZE
+from primitives.learners.encoders import mirror_reflection
 
 OUT_DIM = 6 + NUM_RAYS
 BEARING_OUT_DIM = OUT_DIM + 2
-
-
-def _mirror(out_dim: int, odd: tuple[int, ...], lidar_start: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """The reflection of ``out_dim`` features: ``odd`` ones flip, the lidar block (from ``lidar_start``) reverses."""
-    index = torch.arange(out_dim)
-    index[lidar_start:] = torch.arange(out_dim - 1, lidar_start - 1, -1)
-    sign = torch.ones(out_dim)
-    sign[list(odd)] = -1.0
-    return index, sign
 
 
 class GoalFrameEncoder(nn.Module):
@@ -74,7 +66,7 @@ class GoalFrameEncoder(nn.Module):
 
     def mirror(self) -> tuple[torch.Tensor, torch.Tensor]:
         """Index and sign of the left-right reflection: left, lateral velocity and yaw rate flip."""
-        return _mirror(self.out_dim, (1, 4, 5), 6)
+        return mirror_reflection(self.out_dim, (1, 4, 5), 6)
 
     def _scalars(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
         """Outputs 0-5 ``(batch, 6)``, and the goal's body-frame x, y and its distance ``(batch,)`` each."""
@@ -114,7 +106,7 @@ class GoalBearingEncoder(GoalFrameEncoder):
 
     def mirror(self) -> tuple[torch.Tensor, torch.Tensor]:
         """Index and sign of the left-right reflection: also the bearing's sine flips."""
-        return _mirror(self.out_dim, (1, 4, 5, 6), 8)
+        return mirror_reflection(self.out_dim, (1, 4, 5, 6), 8)
 
 
 class SteadyGoalBearingEncoder(GoalBearingEncoder):
@@ -131,4 +123,4 @@ class SteadyGoalBearingEncoder(GoalBearingEncoder):
 
     def mirror(self) -> tuple[torch.Tensor, torch.Tensor]:
         """Index and sign of the left-right reflection: left and the bearing's sine flip."""
-        return _mirror(self.out_dim, (1, 4), 6)
+        return mirror_reflection(self.out_dim, (1, 4), 6)

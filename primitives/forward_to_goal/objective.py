@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from envs import Objective, Situation
+from envs.objective import signed_goal_distance
 from primitives.outcome import REST_SPEED
 
 ANGULAR_THRESHOLD = 0.09
@@ -206,9 +207,3 @@ class ArriveObjective(Objective):
         overshoots by a few centimetres then reads "goal ahead" and drives on. The sign tells it.
         """
         return signed_goal_distance(s.position, s.goal)
-
-
-def signed_goal_distance(position, goal) -> float:
-    """Planar distance from ``position`` to ``goal`` (task frame, goal on +y), negative past the goal."""
-    distance = math.hypot(float(goal[0] - position[0]), float(goal[1] - position[1]))
-    return -distance if float(goal[1] - position[1]) < 0.0 else distance

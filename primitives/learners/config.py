@@ -96,8 +96,9 @@ class LearnerConfig(Hyperparameters):
         "fraction carried over"
     )
     init_from: str = hyperparameter(
-        "", "warm start: a training run directory whose last checkpoint's actor and critics (not their optimisers, "
-        "normaliser or replay) this run starts from, e.g. another primitive's; empty: from scratch"
+        "", "warm start: a training run directory whose last checkpoint's actor and critics (every parameter of "
+        "the same shape; not the optimisers, normaliser or replay) this run starts from, e.g. another "
+        "primitive's; empty: from scratch"
     )
     eval_every: int = hyperparameter(5_000, "environment steps between deterministic evaluations (EVAL_FREQUENCY)")
     eval_episodes: int = hyperparameter(10, "episodes per evaluation (section 5.1)")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import torch
 from torch import nn
 
 
@@ -23,6 +24,21 @@ class Identity(nn.Module):
     def forward(self, obs):
         """``obs`` unchanged."""
         return obs
+
+
+def mirror_reflection(out_dim: int, odd: tuple[int, ...], lidar_start: int | None = None
+                      ) -> tuple[torch.Tensor, torch.Tensor]:
+    """Index and sign of a left-right reflection of ``out_dim`` features, for an encoder's ``mirror()``.
+
+    The ``odd`` features flip sign; the lidar block from ``lidar_start`` to the end (rays from the right
+    to the left) reverses its order. ``M g = g[:, index] * sign``.
+    """
+    index = torch.arange(out_dim)
+    if lidar_start is not None:
+        index[lidar_start:] = torch.arange(out_dim - 1, lidar_start - 1, -1)
+    sign = torch.ones(out_dim)
+    sign[list(odd)] = -1.0
+    return index, sign
 
 
 _ENCODERS: dict[str, Callable[[int], nn.Module]] = {"identity": Identity}

@@ -111,7 +111,9 @@ class OffPolicyTrainer:
         self.action_dim = len(spec.action_low)
         self.algorithm = build_algorithm(config.algo, spec.obs_size, self.action_dim, hp)
         if hp.init_from:
-            self.algorithm.load_networks(read_source_networks(hp.init_from))
+            kept = self.algorithm.load_networks(read_source_networks(hp.init_from))
+            print(f"warm start from {hp.init_from}; kept their own initialisation (shapes differ): "
+                  f"{', '.join(kept) or 'none'}")
         self.rng = np.random.default_rng(np.random.SeedSequence(hp.seed, spawn_key=(1,)))
         self.buffer = ReplayBuffer(
             hp.buffer_size, spec.obs_size, self.action_dim, np.random.SeedSequence(hp.seed, spawn_key=(2,))

@@ -108,26 +108,33 @@ class TD3(OffPolicyAlgorithm):
             "updates": self.updates,
         }
 
-    def load_networks(self, state: dict[str, Any]) -> None:
-        """Start from another run's networks (``state_dict``'s): a warm start.
+    def load_networks(self, state: dict[str, Any]) -> list[str]:
+        """Start from another run's networks (``state_dict``'s): a warm start; returns what it could not take.
 
-        The actor, the critics and their targets take ``state``'s weights; the observation normaliser,
-        the optimisers and the update count stay this run's own (another primitive's observations have
-        other statistics). A network whose shapes differ raises ValueError naming the first mismatch.
+        Every parameter of the actor, the critics and their targets whose name and shape match takes
+        ``state``'s value; the others keep this run's initialisation (a primitive whose encoder has another
+        width keeps its own input layers and takes the hidden and output layers). The observation
+        normaliser, the optimisers and the update count stay this run's own. Nothing in common raises
+        ValueError.
         """
+        kept, taken = [], 0
         for name in ("actor", "actor_target", "critic", "critic_target"):
             network = getattr(self, name)
             own = network.state_dict()
-            theirs = {k: v for k, v in state[name].items() if not k.startswith("normalizer.")}
-            for key, value in theirs.items():
-                if key not in own or own[key].shape != value.shape:
-                    expected = tuple(own[key].shape) if key in own else "no such parameter"
-                    raise ValueError(f"cannot warm-start the {name}: {key} has shape {tuple(value.shape)} there, "
-                                     f"expected {expected} (same networks and encoder width needed)")
-            own.update(theirs)
+            for key, value in state[name].items():
+                if key.startswith("normalizer."):
+                    continue
+                if key in own and own[key].shape == value.shape:
+                    own[key] = value
+                    taken += 1
+                else:
+                    kept.append(f"{name}.{key}")
             network.load_state_dict(own)
+        if taken == 0:
+            raise ValueError("cannot warm-start: no parameter of the source networks matches these in name and shape")
         for trained in (self._actor, self._critic, self._actor_target, self._critic_target):
             trained.sync()
+        return kept
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore what ``state_dict`` returned."""

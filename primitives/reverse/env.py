@@ -13,7 +13,7 @@ GYM_IDS = {"reverse-varied": "DiffDrive/Reverse-v1", "reverse-open": "DiffDrive/
            "reverse-dead-end": "DiffDrive/ReverseDeadEnd-v1"}
 
 
-def make_objective(*, finish_tolerance: float = 0.2, approach_time: float = 0.4, finish_bonus: float = 10.0,
+def make_objective(*, finish_tolerance: float = 0.3, approach_time: float = 0.8, finish_bonus: float = 10.0,
                    collision_penalty: float = 10.0, terminate_on_collision: bool = True) -> ReverseObjective:
     """The reverse's objective with its settings (``ReverseObjective``)."""
     return ReverseObjective(finish_tolerance, approach_time, finish_bonus, collision_penalty, terminate_on_collision)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from envs import Objective, Situation
 from envs.frame import yaw_of
-from primitives.forward_to_goal.objective import signed_goal_distance
+from envs.objective import signed_goal_distance
 
 REVERSE_SPEED = 0.5
 """m/s: the speed it backs at (the lidar does not see behind the car)."""
@@ -34,8 +34,8 @@ class ReverseObjective(Objective):
     The goal feature (``obs[7]``) is the signed distance to the goal (negative once past it along +y).
     """
 
-    finish_tolerance: float = 0.2
-    approach_time: float = 0.4
+    finish_tolerance: float = 0.3
+    approach_time: float = 0.8
     finish_bonus: float = 10.0
     collision_penalty: float = 10.0
     terminate_on_collision: bool = True

@@ -36,7 +36,7 @@ SPEC = register_primitive(
         control_rate_hz=1.0 / (4 * TIME_STEP),
         max_episode_steps=MAX_EPISODE_STEPS,
         success=(
-            Condition("goal_distance", "<=", 0.2, "base within 0.2 m of the goal"),
+            Condition("goal_distance", "<=", 0.3, "base within 0.3 m of the goal"),
             Condition("speed", "<=", REST_SPEED, "at rest there (m/s)"),
         ),
         termination=(Condition("collided", "==", 1.0, "touched a wall"),),

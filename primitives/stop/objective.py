@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from envs import Objective, Situation
-from primitives.forward_to_goal.objective import signed_goal_distance
+from envs.objective import signed_goal_distance
 
 
 @dataclass

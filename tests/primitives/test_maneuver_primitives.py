@@ -53,7 +53,7 @@ def test_reverse_objective_by_hand():
     objective = ReverseObjective()
     reward, parts = objective.reward(s)
     assert parts["distance"] == pytest.approx(-0.5)
-    assert parts["velocity"] == pytest.approx(-abs(0.3 - 0.5) / 0.5)  # wanted min(0.5, 1 / 0.4)
+    assert parts["velocity"] == pytest.approx(-abs(0.3 - 0.5) / 0.5)  # wanted min(0.5, 1 / 0.8)
     assert parts["heading"] == pytest.approx(0.0, abs=1e-12)
     assert reward == pytest.approx(sum(parts.values())) and objective.goal_feature(s) == pytest.approx(1.0)
     turned_round = _situation(position=np.array([0.0, 1.0, 0.05]))  # nose along +y, toward the goal
@@ -126,3 +126,22 @@ def test_each_scripted_controller_meets_its_finish_rule(primitive):
         assert terminated and not info["collided"], (primitive, seed)
         assert info["settled"] and info["finish_error"] <= env.unwrapped.objective.finish_tolerance
     env.close()
+
+
+def test_a_warm_start_takes_every_parameter_of_the_same_shape_and_keeps_the_rest():
+    import torch
+
+    from primitives.learners.td3 import TD3
+
+    source = TD3(414, 2, get_spec("forward-to-goal").presets["tuned"]["td3"])  # goal-bearing: 108 features
+    target = TD3(414, 2, get_spec("turn").presets["tuned"]["td3"])  # maneuver-heading: 8 features
+    own_input = target.actor.state_dict()["body.0.weight"].clone()
+    kept = target.load_networks(source.state_dict())
+    assert kept == ["actor.body.0.weight", "actor_target.body.0.weight", "critic.obs_weight",
+                    "critic_target.obs_weight"]
+    assert torch.equal(target.actor.state_dict()["body.2.weight"], source.actor.state_dict()["body.2.weight"])
+    assert torch.equal(target.actor.state_dict()["body.0.weight"], own_input)
+    assert torch.equal(target.critic.state_dict()["weight2"], source.critic.state_dict()["weight2"])
+    with pytest.raises(ValueError, match="no parameter of the source networks matches"):
+        target.load_networks({name: {"x": torch.zeros(1)} for name in ("actor", "actor_target", "critic",
+                                                                       "critic_target")})
