@@ -204,3 +204,16 @@ class PrimitiveSpec:
         steps = self.max_episode_steps if max_episode_steps is None else int(max_episode_steps)
         return self.make_vector_env(num_envs, world or self.train_world, max_episode_steps=steps,
                                     autoreset_mode=autoreset_mode, **kwargs)
+
+
+def racecar_fields() -> dict[str, Any]:
+    """The fields every primitive of this racecar shares, as ``PrimitiveSpec`` keyword arguments.
+
+    The thesis's 414-value observation, throttle and steering in [-1, 1] at 25 Hz and the lidar:
+    ``PrimitiveSpec(**racecar_fields(), name=..., ...)``.
+    """
+    from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
+    from envs.lidar import SENSOR
+
+    return {"obs_layout": OBS_LAYOUT, "obs_size": OBS_SIZE, "action_low": (-1.0, -1.0), "action_high": (1.0, 1.0),
+            "action_names": ("throttle", "steering"), "control_rate_hz": 1.0 / (4 * TIME_STEP), "sensor": SENSOR}

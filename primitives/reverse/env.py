@@ -16,7 +16,8 @@ GYM_IDS = {"reverse-varied": "DiffDrive/Reverse-v1", "reverse-open": "DiffDrive/
 def make_objective(*, finish_tolerance: float = 0.3, approach_time: float = 0.8, finish_bonus: float = 10.0,
                    collision_penalty: float = 10.0, terminate_on_collision: bool = True) -> ReverseObjective:
     """The reverse's objective with its settings (``ReverseObjective``)."""
-    return ReverseObjective(finish_tolerance, approach_time, finish_bonus, collision_penalty, terminate_on_collision)
+    return ReverseObjective(finish_tolerance=finish_tolerance, approach_time=approach_time, finish_bonus=finish_bonus,
+                            collision_penalty=collision_penalty, terminate_on_collision=terminate_on_collision)
 
 
 make_env, make_vector_env = env_makers(make_objective, "reverse-varied")

@@ -5,16 +5,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from envs import Objective, Situation
+from envs import Situation
 from envs.frame import yaw_of
 from envs.objective import signed_goal_distance
+from primitives.maneuver_objective import ManeuverObjective
 
 REVERSE_SPEED = 0.5
 """m/s: the speed it backs at (the lidar does not see behind the car)."""
 
 
 @dataclass
-class ReverseObjective(Objective):
+class ReverseObjective(ManeuverObjective):
     r"""Reach the goal behind the car driving backwards, and stop on it; the episode ends there.
 
     The task frame's +y points from the start to the goal, so the nose starts along -y. Every step's
@@ -36,34 +37,21 @@ class ReverseObjective(Objective):
 
     finish_tolerance: float = 0.3
     approach_time: float = 0.8
-    finish_bonus: float = 10.0
-    collision_penalty: float = 10.0
-    terminate_on_collision: bool = True
 
     goal_feature_kind = "signed-distance"
 
-    def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
-        """The five terms and their sum for one step."""
+    def costs(self, s: Situation) -> dict[str, float]:
+        """The distance, velocity and heading costs of one step."""
         dx, dy = float(s.goal[0] - s.position[0]), float(s.goal[1] - s.position[1])
         distance = math.hypot(dx, dy)
         wanted = min(REVERSE_SPEED, distance / self.approach_time) / max(distance, 1e-9)
         error = math.hypot(float(s.linear_velocity[0]) - wanted * dx, float(s.linear_velocity[1]) - wanted * dy)
-        components = {
+        return {
             "distance": -min(1.0, distance / max(s.start_goal_distance, 1e-6)),
             "velocity": -min(1.0, error / REVERSE_SPEED),
             "heading": -(1.0 + math.sin(yaw_of(s.orientation))) / 2.0,
-            "collision": -(1.0 + self.collision_penalty) if s.collided else 0.0,
-            "finish": self.finish_bonus if self._finished(s) else 0.0,
         }
-        return sum(components.values()), components
-
-    def terminated(self, s: Situation) -> bool:
-        """Finished, or (by default) collided."""
-        return self._finished(s) or (self.terminate_on_collision and s.collided)
 
     def goal_feature(self, s: Situation) -> float:
         """Signed planar distance to the goal (m)."""
         return signed_goal_distance(s.position, s.goal)
-
-    def _finished(self, s: Situation) -> bool:
-        return not s.collided and s.goal_distance <= self.finish_tolerance and self.settled(s)

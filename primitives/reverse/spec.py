@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
-from envs.lidar import SENSOR as LIDAR_SENSOR
 from envs.world_distribution import register_world_distribution
 from primitives.maneuver_presets import maneuver_presets, maneuver_training
 from primitives.outcome import REST_SPEED
@@ -11,13 +9,14 @@ from primitives.registry import register_primitive
 from primitives.reverse.controller import ReverseController
 from primitives.reverse.env import GYM_IDS, MAX_EPISODE_STEPS, make_env, make_objective, make_vector_env
 from primitives.reverse.worlds import WORLDS
-from primitives.spec import Condition, GoalParameter, PrimitiveSpec
+from primitives.spec import Condition, GoalParameter, PrimitiveSpec, racecar_fields
 
 for _world in WORLDS:
     register_world_distribution(_world)
 
 SPEC = register_primitive(
     PrimitiveSpec(
+        **racecar_fields(),
         name="reverse",
         description="Back out a commanded distance (0.5-3 m) without turning round, and stop there.",
         make_env=make_env,
@@ -27,13 +26,7 @@ SPEC = register_primitive(
         gym_ids=GYM_IDS,
         objective="ReverseObjective: distance, velocity and heading costs, a bonus at rest on the goal; the episode "
         "ends there",
-        obs_layout=OBS_LAYOUT,
-        obs_size=OBS_SIZE,
-        action_low=(-1.0, -1.0),
-        action_high=(1.0, 1.0),
-        action_names=("throttle", "steering"),
         frame="task frame: origin at the start of the step, +y toward the goal behind the car (nose along -y)",
-        control_rate_hz=1.0 / (4 * TIME_STEP),
         max_episode_steps=MAX_EPISODE_STEPS,
         success=(
             Condition("goal_distance", "<=", 0.3, "base within 0.3 m of the goal"),
@@ -45,7 +38,6 @@ SPEC = register_primitive(
         training=maneuver_training("reverse-varied"),
         baseline=ReverseController,
         measure=make_objective,
-        sensor=LIDAR_SENSOR,
         goal=GoalParameter("distance", "reverse", "m", 0.5, 3.0, description="metres to back out"),
         finish_speed=(0.0, REST_SPEED),
     )

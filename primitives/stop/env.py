@@ -17,8 +17,9 @@ def make_objective(*, finish_tolerance: float = 0.05, overrun_scale: float = 0.5
                    finish_bonus: float = 10.0, collision_penalty: float = 10.0,
                    terminate_on_collision: bool = True) -> StopObjective:
     """The stop's objective with its settings (``StopObjective``)."""
-    return StopObjective(finish_tolerance, overrun_scale, yaw_rate_scale, finish_bonus, collision_penalty,
-                         terminate_on_collision)
+    return StopObjective(finish_tolerance=finish_tolerance, overrun_scale=overrun_scale, yaw_rate_scale=yaw_rate_scale,
+                         finish_bonus=finish_bonus, collision_penalty=collision_penalty,
+                         terminate_on_collision=terminate_on_collision)
 
 
 make_env, make_vector_env = env_makers(make_objective, "stop-varied")

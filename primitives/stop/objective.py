@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from envs import Objective, Situation
+from envs import Situation
 from envs.objective import signed_goal_distance
+from primitives.maneuver_objective import ManeuverObjective
 
 
 @dataclass
-class StopObjective(Objective):
+class StopObjective(ManeuverObjective):
     r"""Brake to rest without swerving, before the goal ``D`` metres ahead; the episode ends at rest.
 
     The task frame's +y is the nose at the start and the goal (the limit) lies at (0, D). Every step's
@@ -32,26 +33,16 @@ class StopObjective(Objective):
     finish_tolerance: float = 0.05
     overrun_scale: float = 0.5
     yaw_rate_scale: float = 0.5
-    finish_bonus: float = 10.0
-    collision_penalty: float = 10.0
-    terminate_on_collision: bool = True
 
     goal_feature_kind = "signed-distance"
 
-    def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
-        """The five terms and their sum for one step."""
-        components = {
+    def costs(self, s: Situation) -> dict[str, float]:
+        """The speed, overrun and yaw-rate costs of one step."""
+        return {
             "speed": -min(1.0, s.speed / s.top_speed),
             "overrun": -min(1.0, self.finish_error(s) / self.overrun_scale),
             "yaw_rate": -min(1.0, abs(float(s.angular_velocity[2])) / self.yaw_rate_scale),
-            "collision": -(1.0 + self.collision_penalty) if s.collided else 0.0,
-            "finish": self.finish_bonus if self._finished(s) else 0.0,
         }
-        return sum(components.values()), components
-
-    def terminated(self, s: Situation) -> bool:
-        """At rest before the limit, or (by default) collided."""
-        return self._finished(s) or (self.terminate_on_collision and s.collided)
 
     def goal_feature(self, s: Situation) -> float:
         """Signed planar distance to the limit (m)."""
@@ -60,6 +51,3 @@ class StopObjective(Objective):
     def finish_error(self, s: Situation) -> float:
         """Metres past the limit along +y (0 before it)."""
         return max(0.0, float(s.position[1] - s.goal[1]))
-
-    def _finished(self, s: Situation) -> bool:
-        return not s.collided and self.finish_error(s) <= self.finish_tolerance and self.settled(s)

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
-from envs.lidar import SENSOR as LIDAR_SENSOR
 from envs.world_distribution import register_world_distribution
 from primitives.maneuver_presets import maneuver_presets, maneuver_training
 from primitives.outcome import REST_SPEED
 from primitives.registry import register_primitive
-from primitives.spec import Condition, GoalParameter, PrimitiveSpec
+from primitives.spec import Condition, GoalParameter, PrimitiveSpec, racecar_fields
 from primitives.stop.controller import StopController
 from primitives.stop.env import GYM_IDS, MAX_EPISODE_STEPS, make_env, make_objective, make_vector_env
 from primitives.stop.worlds import WORLDS
@@ -18,6 +16,7 @@ for _world in WORLDS:
 
 SPEC = register_primitive(
     PrimitiveSpec(
+        **racecar_fields(),
         name="stop",
         description="Come to rest from speed (up to 1 m/s), straight, within a commanded distance (0.4-1.5 m).",
         make_env=make_env,
@@ -27,13 +26,7 @@ SPEC = register_primitive(
         gym_ids=GYM_IDS,
         objective="StopObjective: speed, overrun and yaw-rate costs, a bonus at rest before the limit; the episode "
         "ends there",
-        obs_layout=OBS_LAYOUT,
-        obs_size=OBS_SIZE,
-        action_low=(-1.0, -1.0),
-        action_high=(1.0, 1.0),
-        action_names=("throttle", "steering"),
         frame="task frame: origin at the start of the step, +y along the car's nose there",
-        control_rate_hz=1.0 / (4 * TIME_STEP),
         max_episode_steps=MAX_EPISODE_STEPS,
         success=(
             Condition("overrun", "<=", 0.05, "no more than 0.05 m past the commanded distance"),
@@ -45,7 +38,6 @@ SPEC = register_primitive(
         training=maneuver_training("stop-varied"),
         baseline=StopController,
         measure=make_objective,
-        sensor=LIDAR_SENSOR,
         goal=GoalParameter("within", "stop", "m", 0.4, 1.5, description="metres ahead to be at rest within"),
         finish_speed=(0.0, REST_SPEED),
     )

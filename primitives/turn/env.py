@@ -17,8 +17,9 @@ def make_objective(*, finish_tolerance: float = 0.1, settle_rate: float = 0.2, t
                    finish_bonus: float = 10.0, collision_penalty: float = 10.0,
                    terminate_on_collision: bool = True) -> TurnObjective:
     """The turn's objective with its settings (``TurnObjective``)."""
-    return TurnObjective(finish_tolerance, settle_rate, turn_time, finish_bonus, collision_penalty,
-                         terminate_on_collision)
+    return TurnObjective(finish_tolerance=finish_tolerance, settle_rate=settle_rate, turn_time=turn_time,
+                         finish_bonus=finish_bonus, collision_penalty=collision_penalty,
+                         terminate_on_collision=terminate_on_collision)
 
 
 make_env, make_vector_env = env_makers(make_objective, "turn-varied")

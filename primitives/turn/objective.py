@@ -5,8 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from envs import Objective, Situation
+from envs import Situation
 from envs.frame import yaw_of
+from primitives.maneuver_objective import ManeuverObjective
 
 CRUISE = 0.4
 """m/s: the speed a turn is driven at (half throttle with full steering holds about 0.4 m/s)."""
@@ -20,7 +21,7 @@ def heading_error(s: Situation) -> float:
 
 
 @dataclass
-class TurnObjective(Objective):
+class TurnObjective(ManeuverObjective):
     r"""Turn the nose to ``Situation.target_heading`` while driving, then stop turning; the episode ends there.
 
     Every step's terms are costs (at most 0), so finishing sooner is worth more than lingering; the
@@ -43,31 +44,21 @@ class TurnObjective(Objective):
     finish_tolerance: float = 0.1
     settle_rate: float = 0.2
     turn_time: float = 0.5
-    finish_bonus: float = 10.0
-    collision_penalty: float = 10.0
-    terminate_on_collision: bool = True
 
     goal_feature_kind = "heading-error"
 
-    def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
-        """The five terms and their sum for one step."""
+    def costs(self, s: Situation) -> dict[str, float]:
+        """The heading, turn-rate and speed costs of one step."""
         error = heading_error(s)
         rate = float(s.angular_velocity[2])
         wanted = min(TURN_RATE, max(-TURN_RATE, error / self.turn_time))
         yaw = yaw_of(s.orientation)
         along = math.cos(yaw) * float(s.linear_velocity[0]) + math.sin(yaw) * float(s.linear_velocity[1])
-        components = {
+        return {
             "heading": -abs(error) / math.pi,
             "turn_rate": -min(1.0, abs(rate - wanted) / TURN_RATE),
             "speed": -min(1.0, abs(along - CRUISE) / CRUISE),
-            "collision": -(1.0 + self.collision_penalty) if s.collided else 0.0,
-            "finish": self.finish_bonus if self._finished(s) else 0.0,
         }
-        return sum(components.values()), components
-
-    def terminated(self, s: Situation) -> bool:
-        """Finished, or (by default) collided."""
-        return self._finished(s) or (self.terminate_on_collision and s.collided)
 
     def goal_feature(self, s: Situation) -> float:
         """The heading error (rad, positive: turn left)."""
@@ -80,6 +71,3 @@ class TurnObjective(Objective):
     def settled(self, s: Situation) -> bool:
         """Not turning any more: yaw rate under ``settle_rate``."""
         return abs(float(s.angular_velocity[2])) <= self.settle_rate
-
-    def _finished(self, s: Situation) -> bool:
-        return not s.collided and self.finish_error(s) <= self.finish_tolerance and self.settled(s)

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from envs import OBS_LAYOUT, OBS_SIZE, TIME_STEP
-from envs.lidar import SENSOR as LIDAR_SENSOR
 from envs.world_distribution import register_world_distribution
 from primitives.maneuver_presets import maneuver_presets, maneuver_training
 from primitives.registry import register_primitive
-from primitives.spec import Condition, GoalParameter, PrimitiveSpec
+from primitives.spec import Condition, GoalParameter, PrimitiveSpec, racecar_fields
 from primitives.turn.controller import TurnController
 from primitives.turn.env import GYM_IDS, MAX_EPISODE_STEPS, make_env, make_objective, make_vector_env
 from primitives.turn.worlds import WORLDS
@@ -17,6 +15,7 @@ for _world in WORLDS:
 
 SPEC = register_primitive(
     PrimitiveSpec(
+        **racecar_fields(),
         name="turn",
         description="Drive an arc that changes the heading by a commanded angle (30-120 degrees), then go straight.",
         make_env=make_env,
@@ -25,13 +24,7 @@ SPEC = register_primitive(
         transfer_worlds=("turn-open", "turn-corner"),
         gym_ids=GYM_IDS,
         objective="TurnObjective: heading, turn-rate and speed costs, a bonus on finishing; the episode ends there",
-        obs_layout=OBS_LAYOUT,
-        obs_size=OBS_SIZE,
-        action_low=(-1.0, -1.0),
-        action_high=(1.0, 1.0),
-        action_names=("throttle", "steering"),
         frame="task frame: origin at the start of the step, +y along the car's nose there",
-        control_rate_hz=1.0 / (4 * TIME_STEP),
         max_episode_steps=MAX_EPISODE_STEPS,
         success=(
             Condition("heading_error", "<=", 0.1, "nose within 0.1 rad of the commanded heading"),
@@ -43,7 +36,6 @@ SPEC = register_primitive(
         training=maneuver_training("turn-varied"),
         baseline=TurnController,
         measure=make_objective,
-        sensor=LIDAR_SENSOR,
         goal=GoalParameter("heading", "turn", "deg", 30.0, 120.0, signed=True, scale=3.141592653589793 / 180.0,
                            description="heading change, positive turns left"),
         finish_speed=(0.2, 0.6),
