@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from envs import NUM_RAYS, OBS_LAYOUT
+from primitives.scripted import PerObservationController
 
 _ANGLES = np.linspace(-0.75 * np.pi, 0.75 * np.pi, NUM_RAYS)
 _LEFT = (_ANGLES > np.radians(30)) & (_ANGLES < np.radians(110))
@@ -16,7 +17,7 @@ _SPAN = 8.0 - 0.25
 
 
 @dataclass
-class GoalSeekingController:
+class GoalSeekingController(PerObservationController):
     """Proportional steering toward the goal, lidar wall keeping and slowing down at the goal.
 
     Works on the primitive's own observation (task frame, goal on the +y axis), so it runs anywhere a
@@ -39,13 +40,6 @@ class GoalSeekingController:
     slow_radius: float = 1.0
     front_stop: float = 0.5
     brake_time: float = 0.3
-
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        """Actions ``(..., 2)`` for observations ``(..., 414)``."""
-        obs = np.asarray(obs, dtype=np.float64)
-        batch = obs.reshape(-1, obs.shape[-1])
-        actions = np.stack([self._act_one(o) for o in batch]).astype(np.float32)
-        return actions.reshape(*obs.shape[:-1], 2)
 
     def _act_one(self, obs: np.ndarray) -> np.ndarray:
         x, y = obs[OBS_LAYOUT["position"]][:2]

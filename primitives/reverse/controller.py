@@ -8,10 +8,11 @@ import numpy as np
 
 from envs import OBS_LAYOUT
 from envs.frame import yaw_of
+from primitives.scripted import PerObservationController
 
 
 @dataclass
-class ReverseController:
+class ReverseController(PerObservationController):
     """Backs along the task frame's +y (the nose along -y), steering the tail back onto the axis.
 
     throttle = -min(``speed``, d / ``slow_distance``) with d the goal distance ahead along +y (``obs[7]``);
@@ -23,13 +24,6 @@ class ReverseController:
     slow_distance: float = 0.6
     k_heading: float = 2.0
     k_lateral: float = 1.0
-
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        """Actions ``(..., 2)`` for observations ``(..., 414)``."""
-        obs = np.asarray(obs, dtype=np.float64)
-        batch = obs.reshape(-1, obs.shape[-1])
-        actions = np.stack([self._act_one(o) for o in batch]).astype(np.float32)
-        return actions.reshape(*obs.shape[:-1], 2)
 
     def _act_one(self, obs: np.ndarray) -> np.ndarray:
         x = float(obs[OBS_LAYOUT["position"]][0])

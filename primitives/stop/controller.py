@@ -8,10 +8,11 @@ import numpy as np
 
 from envs import OBS_LAYOUT
 from envs.frame import yaw_of
+from primitives.scripted import PerObservationController
 
 
 @dataclass
-class StopController:
+class StopController(PerObservationController):
     """Full brake while rolling, then hold; steering damps the turning.
 
     throttle = -1 while the speed along the nose is over ``brake_until``, else 0 (the wheels hold);
@@ -21,13 +22,6 @@ class StopController:
 
     brake_until: float = 0.15
     k_rate: float = 1.0
-
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        """Actions ``(..., 2)`` for observations ``(..., 414)``."""
-        obs = np.asarray(obs, dtype=np.float64)
-        batch = obs.reshape(-1, obs.shape[-1])
-        actions = np.stack([self._act_one(o) for o in batch]).astype(np.float32)
-        return actions.reshape(*obs.shape[:-1], 2)
 
     def _act_one(self, obs: np.ndarray) -> np.ndarray:
         yaw = yaw_of(obs[OBS_LAYOUT["orientation"]])
