@@ -10,12 +10,12 @@ both call it, so a primitive runs in a task exactly as it trained.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from envs.frame import TaskFrame
-from envs.world_distribution import EpisodeLayout, Range, _check_probability, _check_range
+from envs.world_distribution import EpisodeLayout, Range, _check_probability, _check_range, replace_fields
 
 MANEUVERS = ("turn", "reverse", "stop")
 """The maneuver kinds ``maneuver_target`` knows."""
@@ -122,16 +122,7 @@ class ManeuverDistribution:
 
     def with_overrides(self, **overrides) -> ManeuverDistribution:
         """A copy with some fields replaced; unknown names are refused with the known ones."""
-        known = {f.name for f in fields(self)}
-        unknown = sorted(set(overrides) - known)
-        if unknown:
-            raise ValueError(f"maneuver distribution {self.name!r} has no field(s) {unknown}; known: {sorted(known)}")
-        values = {f.name: getattr(self, f.name) for f in fields(self)}
-        for key, value in overrides.items():
-            if isinstance(values[key], tuple) and isinstance(value, int | float):
-                value = (float(value), float(value))
-            values[key] = tuple(value) if isinstance(value, list) else value
-        return ManeuverDistribution(**values)
+        return replace_fields(self, "maneuver distribution", overrides)
 
     def sample(self, rng: np.random.Generator) -> EpisodeLayout:
         """One episode's layout, drawn from ``rng`` (always 14 draws, in the same order)."""

@@ -31,6 +31,23 @@ def _check_probability(owner: str, name: str, value: float) -> None:
         raise ValueError(f"{owner}: {name} must be a probability in [0, 1], got {value}")
 
 
+def replace_fields(instance, kind: str, overrides: dict):
+    """A copy of the dataclass ``instance`` with ``overrides``; a number given for a range means (v, v).
+
+    An unknown field is refused, naming the ``kind`` and every known field; the copy is checked again.
+    """
+    known = {f.name for f in fields(instance)}
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise ValueError(f"{kind} {instance.name!r} has no field(s) {unknown}; known: {sorted(known)}")
+    values = {f.name: getattr(instance, f.name) for f in fields(instance)}
+    for key, value in overrides.items():
+        if isinstance(values[key], tuple) and isinstance(value, int | float):
+            value = (float(value), float(value))
+        values[key] = tuple(value) if isinstance(value, list) else value
+    return type(instance)(**values)
+
+
 @dataclass(frozen=True)
 class EpisodeLayout:
     """One episode's draw: the corridor, the start, the goal, the sensor and the grip.
@@ -129,16 +146,7 @@ class WorldDistribution:
 
     def with_overrides(self, **overrides) -> WorldDistribution:
         """A copy with some fields replaced; unknown names are refused with the known ones."""
-        known = {f.name for f in fields(self)}
-        unknown = sorted(set(overrides) - known)
-        if unknown:
-            raise ValueError(f"world distribution {self.name!r} has no field(s) {unknown}; known: {sorted(known)}")
-        values = {f.name: getattr(self, f.name) for f in fields(self)}
-        for key, value in overrides.items():
-            if isinstance(values[key], tuple) and isinstance(value, int | float):
-                value = (float(value), float(value))
-            values[key] = tuple(value) if isinstance(value, list) else value
-        return WorldDistribution(**values)
+        return replace_fields(self, "world distribution", overrides)
 
     def sample(self, rng: np.random.Generator) -> EpisodeLayout:
         """One episode's layout, drawn from ``rng`` (always the same number of draws, in the same order)."""

@@ -86,8 +86,13 @@ def format_spec(spec, versions: list) -> str:
         ("scripted", spec.baseline.__name__ if spec.baseline is not None else "none"),
         ("versions", ", ".join(map(str, versions)) or "none exported yet"),
     ]
+    return _aligned(f"{spec.name}: {spec.description}", rows)
+
+
+def _aligned(title: str, rows: list[tuple[str, Any]]) -> str:
+    """``title``, then each ``(key, value or [values])`` as aligned, indented lines."""
     width = max(len(key) for key, _ in rows)
-    lines = [f"{spec.name}: {spec.description}"]
+    lines = [title]
     for key, value in rows:
         values = value if isinstance(value, list) else [value]
         lines += [f"  {(key if i == 0 else '').ljust(width)}  {v}" for i, v in enumerate(values)]
@@ -165,12 +170,7 @@ def format_manifest(manifest: dict[str, Any], integrity: str) -> str:
             ", ".join(f"{name} {err:.1e}" for name, err in onnx_info["parity"].items()) + " max |onnxruntime - torch|",
         ),
     ]
-    width = max(len(key) for key, _ in rows)
-    lines = [f"{manifest['primitive']}@{manifest['version']}"]
-    for key, value in rows:
-        values = value if isinstance(value, list) else [value]
-        lines += [f"  {(key if i == 0 else '').ljust(width)}  {v}" for i, v in enumerate(values)]
-    return "\n".join(lines)
+    return _aligned(f"{manifest['primitive']}@{manifest['version']}", rows)
 
 
 def show_handler(args: argparse.Namespace) -> int:
