@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import glob
 import json
 import os
 import statistics
@@ -29,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from skill_report import finished_runs
 
 import primitives
 from primitives import get_spec
@@ -80,15 +80,6 @@ def run_cost(run_dir: Path, threshold: float = 0.9) -> dict:
             "seed": int(config["seed"])}
 
 
-def finished(pattern: str) -> list[Path]:
-    out = []
-    for path in sorted(glob.glob(pattern)):
-        status = Path(path) / "status.json"
-        if status.is_file() and json.loads(status.read_text()).get("state") == "finished":
-            out.append(Path(path))
-    return out
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--primitives", nargs="+", default=["turn", "reverse", "stop"])
@@ -101,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     for item in args.runs:
         name, _, pattern = item.partition("=")
         patterns[name] = pattern
-    runs = {p: finished(patterns[p]) for p in args.primitives}
+    runs = {p: finished_runs(patterns[p]) for p in args.primitives}
     jobs = []
     for p in args.primitives:
         spec = get_spec(p)
