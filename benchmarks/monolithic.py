@@ -9,6 +9,8 @@ run (``source_run.total_steps``). It succeeds by the arrive rule on the final go
 
     .venv/bin/python benchmarks/monolithic.py TASK [--seed 0] [--steps N] [--out runs/monolithic/TASK-s0]
 
+Run again on an interrupted run's ``--out`` to resume it exactly where it stopped.
+
 Then ``benchmarks/compound_tasks.py`` evaluates every ``runs/monolithic/*`` beside the composed tasks.
 """
 
@@ -67,9 +69,12 @@ def train(name: str, seed: int, steps: int | None, out: Path) -> Path:
     hp = TUNED_TD3.replace(seed=seed, total_steps=steps, warmup="random", prior_fraction=0.0, prior_bc_weight=0.0,
                            num_envs=16, updates_per_step=0.5, eval_every=10_000, eval_episodes=10)
     config = RunConfig("forward-to-goal", "td3", "tuned", world.name, task.max_steps, hp, dict(TUNED_SETUP.env_kwargs))
+    algorithm = learner("td3")
+    if (out / "status.json").exists() and json.loads((out / "status.json").read_text())["state"] == "interrupted":
+        algorithm.trainer_type().resume(out, **algorithm.options(True)).run(progress=False)
+        return out
     out.mkdir(parents=True, exist_ok=True)
     (out / "monolithic.json").write_text(json.dumps({"task": name, "world": world.name, "budget": steps}))
-    algorithm = learner("td3")
     trainer = algorithm.trainer_type().create(config, out, **algorithm.options(True))
     trainer.run(progress=False)
     return out
