@@ -76,6 +76,11 @@ def main(argv: list[str] | None = None) -> int:
                            "tuned", "--seed", str(seed), "--init-from", source, "--out", str(run), "--no-progress"]
                 subprocess.run(command, check=True)
     curves = {kind: {s: curve(r) for s, r in by_seed.items() if finished(r)} for kind, by_seed in runs.items()}
+    if not all(curves.values()):
+        missing = [kind for kind, by_seed in curves.items() if not by_seed]
+        raise SystemExit(f"no finished {' or '.join(missing)} runs ({args.scratch!r}, {args.warm!r}); train them "
+                         f"first (--train trains the warm ones; the scratch ones are `primitives train "
+                         f"{args.primitive} --preset tuned --seed S --out ...`). Nothing was written.")
     atomic_write_json(args.out / f"warm_start_{args.primitive}.json", {"source": source, "curves": curves})
     text = render(args, source, curves)
     atomic_write_text(args.out / f"warm_start_{args.primitive}.md", text)
