@@ -89,8 +89,9 @@ def plot(results: list[dict], names: list[str], path: Path) -> None:
         mine = [r for r in results if r["primitive"] == name]
         for agent in dict.fromkeys(r["agent"] for r in mine):
             rows = sorted((r for r in mine if r["agent"] == agent), key=lambda r: r["goal"])
-            style = ({"color": "black", "linestyle": "--", "linewidth": 1.2, "marker": ".", "zorder": 2}
-                     if agent.endswith(SCRIPTED) else {"marker": "o", "markersize": 7, "fillstyle": "none", "zorder": 3})
+            scripted = {"color": "black", "linestyle": "--", "linewidth": 1.2, "marker": ".", "zorder": 2}
+            learned = {"marker": "o", "markersize": 7, "fillstyle": "none", "zorder": 3}
+            style = scripted if agent.endswith(SCRIPTED) else learned
             goals = [r["goal"] for r in rows]
             axes[0, col].plot(goals, [100 * r["success_rate"] for r in rows], label=agent, **style)
             axes[1, col].plot(goals, [r["mean_steps"] for r in rows], label=agent, **style)
