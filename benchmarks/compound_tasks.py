@@ -101,19 +101,25 @@ def plot(rows: list[dict], tasks: list[str], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    agents = list(dict.fromkeys(r["agent"] for r in rows))
+    def kind(agent: str) -> str:
+        return "monolithic TD3" if agent.startswith("monolithic") else agent
+
+    agents = list(dict.fromkeys(kind(r["agent"]) for r in rows))
     width = 0.8 / max(len(agents), 1)
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = plt.subplots(figsize=(8, 4.2))
     for k, agent in enumerate(agents):
-        values = [next((r["success_rate"] for r in rows if r["task"] == t and r["agent"] == agent), np.nan)
-                  for t in tasks]
-        ax.bar(np.arange(len(tasks)) + (k - (len(agents) - 1) / 2) * width, np.array(values) * 100, width,
-               label=agent)
+        values = np.array([next((100 * r["success_rate"] for r in rows if r["task"] == t and kind(r["agent"]) == agent),
+                                np.nan) for t in tasks])
+        x = np.arange(len(tasks)) + (k - (len(agents) - 1) / 2) * width
+        ax.bar(x, values, width, label=agent)
+        for xi, v in zip(x, values, strict=True):
+            if np.isfinite(v):
+                ax.text(xi, v + 1.5, f"{v:.0f}%", ha="center", va="bottom", fontsize=8)
     ax.set_xticks(np.arange(len(tasks)), tasks)
     ax.set_ylabel("episodes succeeded (%)")
-    ax.set_ylim(0, 105)
+    ax.set_ylim(0, 112)
     ax.axhline(90, color="grey", lw=0.8, ls="--")
-    ax.legend(loc="lower right")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=len(agents), frameon=False)
     ax.set_title("Compound tasks: composed primitives against the alternatives")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
