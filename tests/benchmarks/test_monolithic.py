@@ -1,0 +1,49 @@
+"""The monolithic baseline's world and budget (``benchmarks/monolithic.py``)."""
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+import primitives
+from composer import load_task
+from envs.worlds import get_world
+from primitives.export import ArtifactStore
+
+assert primitives  # registers every primitive
+BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
+
+
+@pytest.fixture(scope="module")
+def monolithic():
+    sys.path.insert(0, str(BENCHMARKS))
+    import monolithic
+
+    return monolithic
+
+
+def test_the_monolithic_world_is_the_tasks_arena_with_its_final_goal_registered_by_name(monolithic):
+    task = load_task("l-corridor")
+    world = monolithic.task_world(task)
+    assert world.goal_point == task.steps[-1].goal.point
+    assert world.walls == task.world.walls
+    assert get_world("task-l-corridor") == world
+
+
+def test_a_task_that_ends_in_a_maneuver_has_no_final_point_and_is_refused(monolithic):
+    task = load_task("dead-end")
+    reverse = next(s for s in task.steps if s.primitive == "reverse")
+    ending_in_reverse = replace(task, steps=(*task.steps[:-1], reverse))
+    with pytest.raises(ValueError, match="ends with a maneuver goal; a monolithic policy needs a final point"):
+        monolithic.task_world(ending_in_reverse)
+
+
+def test_the_budget_is_the_shipped_training_steps_of_each_primitive_the_task_uses_once(monolithic):
+    store = ArtifactStore()
+
+    def steps(name):
+        return int(store.manifest(f"{name}@{store.resolve(name)[1]}")["source_run"]["total_steps"])
+
+    task = load_task("s-bend")  # forward-to-goal three times and turn twice: each counted once
+    assert monolithic.budget(task) == steps("forward-to-goal") + steps("turn")
