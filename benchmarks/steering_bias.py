@@ -1,0 +1,141 @@
+r"""Where a learned forward-to-goal loses the thesis's equation 4: its steering at rest, and its heading at cruise.
+
+Steering at rest does not move the car, so no reward tells a learner what to steer before it moves;
+the steering hinge's angle is not in the 414 observations, so whatever it steers at step 0 is hidden
+state it then drives with. This measures, per skill, in ``--world`` (default boundary-free, where the
+goal is straight ahead up to the start's small heading offset), with episode k reset with seed k for
+every skill:
+
+- the first action's steering, beside the scripted controller's at the same reset (it steers toward
+  the goal's bearing, ``2 sin(bearing)``);
+- at cruise (planar speed 0.8-1.0 m/s): the share of steps where equation 4 charges its -1 (summed
+  angular speeds over 0.09 rad/s), the mean absolute yaw rate and the mean absolute steering;
+- the thesis reward (equations 1-5) per episode.
+
+    .venv/bin/python benchmarks/steering_bias.py [--skills forward-to-goal@7 runs/skill/alone-s0 ...] \
+        [--world boundary-free] [--episodes 20] [--out benchmarks/results]
+
+A skill is ``primitive@version`` (an export, ``@scripted`` the controller) or a training run's directory.
+Writes ``OUT/steering_bias.md`` and ``.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+
+import primitives
+from composer import NullObserver, TaskRunner
+from composer.runner import make_task_env
+from composer.skill import load_skill, parse_skill_ref, scripted_skill
+from composer.transfer import transfer_task
+from envs import TIME_STEP
+from primitives.atomic import atomic_write_json, atomic_write_text
+from primitives.tables import markdown_table
+
+CRUISE = (0.8, 1.0)
+"""Planar speeds (m/s) counted as cruising."""
+
+
+class TickLog(NullObserver):
+    """Keeps every tick of the episode running."""
+
+    def __init__(self) -> None:
+        self.ticks: list = []
+
+    def episode_started(self, event) -> None:
+        """Forget the previous episode."""
+        self.ticks = []
+
+    def ticked(self, tick) -> None:
+        """Keep the tick."""
+        self.ticks.append(tick)
+
+
+def yaw(quaternion: np.ndarray) -> float:
+    x, y, z, w = quaternion
+    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def skill_of(ref: str):
+    if Path(ref).is_dir():
+        sys.path.insert(0, str(Path(__file__).parent))
+        from skill_report import run_skill
+
+        return run_skill(ref)
+    name, version = parse_skill_ref(ref)
+    return scripted_skill(name) if version == "scripted" else load_skill(name, version)
+
+
+def measure(ref: str, world: str, episodes: int, dt: float) -> list[dict]:
+    """One dict per episode: first steering, cruise statistics and the thesis reward."""
+    task = transfer_task(world)
+    env = make_task_env(task)
+    log = TickLog()
+    try:
+        runner = TaskRunner(task, [skill_of(ref)], observer=log, env=env)
+        rows = []
+        for k in range(episodes):
+            result = runner.run_episode(k, k)
+            steer = np.array([t.policy_action[1] for t in log.ticks])
+            pos = np.array([t.car_position[:2] for t in log.ticks])
+            heading = np.unwrap([yaw(t.car_orientation) for t in log.ticks])
+            speed = np.r_[0.0, np.linalg.norm(np.diff(pos, axis=0), axis=1) / dt]
+            yaw_rate = np.r_[0.0, np.diff(heading) / dt]
+            eq4 = np.array([t.reward_components.get("angular_velocity", np.nan) for t in log.ticks])
+            cruise = (speed >= CRUISE[0]) & (speed <= CRUISE[1])
+            rows.append({"skill": ref, "episode": k, "first_steering": float(steer[0]),
+                         "cruise_steps": int(cruise.sum()),
+                         "cruise_eq4_charged": float(np.mean(eq4[cruise] <= -1.0)) if cruise.any() else np.nan,
+                         "cruise_abs_yaw_rate": float(np.mean(np.abs(yaw_rate[cruise]))) if cruise.any() else np.nan,
+                         "cruise_abs_steering": float(np.mean(np.abs(steer[cruise]))) if cruise.any() else np.nan,
+                         "thesis_reward": float(result.reward)})
+        return rows
+    finally:
+        env.close()
+
+
+def summary(rows: list[dict], scripted_first: np.ndarray) -> list[str]:
+    first = np.array([r["first_steering"] for r in rows])
+    offset = first - scripted_first
+    return [rows[0]["skill"], f"{first.min():+.2f} to {first.max():+.2f}", f"{offset.mean():+.2f}",
+            f"{np.nanmean([r['cruise_eq4_charged'] for r in rows]):.0%}",
+            f"{np.nanmean([r['cruise_abs_yaw_rate'] for r in rows]):.3f}",
+            f"{np.nanmean([r['cruise_abs_steering'] for r in rows]):.3f}",
+            f"{np.mean([r['thesis_reward'] for r in rows]):.1f}"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--skills", nargs="+", default=["forward-to-goal@7"])
+    parser.add_argument("--world", default="boundary-free")
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    probe = make_task_env(transfer_task(args.world))
+    dt = probe.unwrapped.physics_substeps * TIME_STEP
+    probe.close()
+    rows = {ref: measure(ref, args.world, args.episodes, dt) for ref in ["forward-to-goal@scripted", *args.skills]}
+    scripted_first = np.array([r["first_steering"] for r in rows["forward-to-goal@scripted"]])
+    header = ["skill", "steering at step 0", "minus the controller's, mean", "cruise steps charged by eq 4",
+              "cruise mean abs yaw rate (rad/s)", "cruise mean abs steering", "thesis reward"]
+    table = [summary(r, scripted_first) for r in rows.values()]
+    text = "\n".join([
+        "# Steering at rest and heading at cruise: where equation 4 is lost", "",
+        f"`.venv/bin/python benchmarks/steering_bias.py --skills {' '.join(args.skills)} --world {args.world} "
+        f"--episodes {args.episodes}`: episode k reset with seed k for every skill; cruise = planar speed "
+        f"{CRUISE[0]}-{CRUISE[1]} m/s.", "", markdown_table(header, table), ""])
+    atomic_write_json(args.out / "steering_bias.json", {"world": args.world, "rows": rows})
+    atomic_write_text(args.out / "steering_bias.md", text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    assert primitives  # registers every primitive
+    raise SystemExit(main())
