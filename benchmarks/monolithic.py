@@ -36,6 +36,8 @@ from primitives.learners.actor_file import load_actor
 from primitives.learners.catalog import learner
 from primitives.learners.config import RunConfig
 from primitives.learners.evaluation import evaluate
+from primitives.runs.layout import RunLayout
+from primitives.runs.status import read_status
 
 SEED_BASE = 0
 
@@ -70,7 +72,7 @@ def train(name: str, seed: int, steps: int | None, out: Path) -> Path:
                            num_envs=16, updates_per_step=0.5, eval_every=10_000, eval_episodes=10)
     config = RunConfig("forward-to-goal", "td3", "tuned", world.name, task.max_steps, hp, dict(TUNED_SETUP.env_kwargs))
     algorithm = learner("td3")
-    if (out / "status.json").exists() and json.loads((out / "status.json").read_text())["state"] == "interrupted":
+    if (out / "status.json").exists() and read_status(RunLayout(out))["state"] == "interrupted":
         algorithm.trainer_type().resume(out, **algorithm.options(True)).run(progress=False)
         return out
     out.mkdir(parents=True, exist_ok=True)

@@ -22,18 +22,19 @@ Writes ``OUT/steering_bias.md`` and ``.json``.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 import torch
+from skill_report import run_skill
 
 import primitives
 from composer import NullObserver, TaskRunner
 from composer.runner import make_task_env
-from composer.skill import load_skill, parse_skill_ref, scripted_skill
+from composer.skill import load_skill, parse_skill_ref
 from composer.transfer import transfer_task
 from envs import TIME_STEP
+from envs.frame import yaw_of
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.tables import markdown_table
 
@@ -56,25 +57,16 @@ class TickLog(NullObserver):
         self.ticks.append(tick)
 
 
-def yaw(quaternion: np.ndarray) -> float:
-    x, y, z, w = quaternion
-    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
-
-
 def skill_of(ref: str):
-    if Path(ref).is_dir():
-        sys.path.insert(0, str(Path(__file__).parent))
-        from skill_report import run_skill
-
-        return run_skill(ref)
-    name, version = parse_skill_ref(ref)
-    return scripted_skill(name) if version == "scripted" else load_skill(name, version)
+    """A training run's best actor (a directory) or ``primitive@version`` (an export, or ``@scripted``)."""
+    return run_skill(ref) if Path(ref).is_dir() else load_skill(*parse_skill_ref(ref))
 
 
-def measure(ref: str, world: str, episodes: int, dt: float) -> list[dict]:
+def measure(ref: str, world: str, episodes: int) -> list[dict]:
     """One dict per episode: first steering, cruise statistics and the thesis reward."""
     task = transfer_task(world)
     env = make_task_env(task)
+    dt = env.unwrapped.physics_substeps * TIME_STEP
     log = TickLog()
     try:
         runner = TaskRunner(task, [skill_of(ref)], observer=log, env=env)
@@ -83,7 +75,7 @@ def measure(ref: str, world: str, episodes: int, dt: float) -> list[dict]:
             result = runner.run_episode(k, k)
             steer = np.array([t.policy_action[1] for t in log.ticks])
             pos = np.array([t.car_position[:2] for t in log.ticks])
-            heading = np.unwrap([yaw(t.car_orientation) for t in log.ticks])
+            heading = np.unwrap([yaw_of(t.car_orientation) for t in log.ticks])
             speed = np.r_[0.0, np.linalg.norm(np.diff(pos, axis=0), axis=1) / dt]
             yaw_rate = np.r_[0.0, np.diff(heading) / dt]
             eq4 = np.array([t.reward_components.get("angular_velocity", np.nan) for t in log.ticks])
@@ -117,10 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    probe = make_task_env(transfer_task(args.world))
-    dt = probe.unwrapped.physics_substeps * TIME_STEP
-    probe.close()
-    rows = {ref: measure(ref, args.world, args.episodes, dt) for ref in ["forward-to-goal@scripted", *args.skills]}
+    rows = {ref: measure(ref, args.world, args.episodes) for ref in ["forward-to-goal@scripted", *args.skills]}
     scripted_first = np.array([r["first_steering"] for r in rows["forward-to-goal@scripted"]])
     header = ["skill", "steering at step 0", "minus the controller's, mean", "cruise steps charged by eq 4",
               "cruise mean abs yaw rate (rad/s)", "cruise mean abs steering", "thesis reward"]
