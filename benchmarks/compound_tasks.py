@@ -76,6 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{len(jobs) + len(mono)} runs of {args.episodes} episodes on {args.workers} workers", file=sys.stderr)
     with Pool(args.workers) as pool:
         rows = pool.map(run_composed, jobs) + pool.map(run_monolithic, mono)
+    rows += kept_monolithic(args.out / "compound_tasks.json", args.tasks, args.episodes, {j[0] for j in mono})
     atomic_write_json(args.out / "compound_tasks.json", {"episodes": args.episodes, "rows": rows})
     atomic_write_text(args.out / "compound_tasks.md", render(args, rows))
     plot(rows, args.tasks, args.out / "compound_tasks.png")
@@ -83,16 +84,33 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def kept_monolithic(previous: Path, tasks: list[str], episodes: int, measured: set[str]) -> list[dict]:
+    """The previous results' monolithic rows for tasks whose monolithic run is not on this machine.
+
+    A monolithic policy takes 20 minutes a task to train and does not change when a primitive does, so a
+    rerun for a new primitive version keeps its rows (same task, same episode count), marked ``kept``.
+    """
+    if not previous.is_file():
+        return []
+    rows = json.loads(previous.read_text()).get("rows", [])
+    return [{**r, "kept": True} for r in rows if r["agent"].startswith("monolithic") and r["task"] in tasks
+            and r["task"] not in measured and r.get("episodes") == episodes]
+
+
 def render(args, rows: list[dict]) -> str:
     header = ["task", "agent", "success", "collisions", "mean steps", "mean reward", "skills"]
-    table = [[r["task"], r["agent"], f"{r['success_rate']:.0%}", f"{r['collision_rate']:.0%}",
-              f"{r['mean_steps']:.0f}", f"{r['mean_reward']:.1f}", ", ".join(r.get("skills", []))] for r in rows]
+    table = [[r["task"], r["agent"] + ("*" if r.get("kept") else ""), f"{r['success_rate']:.0%}",
+              f"{r['collision_rate']:.0%}", f"{r['mean_steps']:.0f}",
+              f"{r['mean_reward']:.1f}", ", ".join(r.get("skills", []))] for r in rows]
     return "\n".join([
         "# Compound tasks: composed from the shipped primitives, the scripted controllers, one monolithic policy",
         "", f"`.venv/bin/python benchmarks/compound_tasks.py --episodes {args.episodes}`: episode k reset with seed k "
         "for every agent; success = every step of the task succeeded (monolithic: at rest on the final goal).",
         "The reward is each step's primitive's measure, summed (not comparable across agents for the monolithic "
-        "policy, which has no steps: its own arrive reward).", "", markdown_table(header, table), ""])
+        "policy, which has no steps: its own arrive reward).",
+        *(["Rows marked * are kept from the previous results: their monolithic runs are not on this machine."]
+          if any(r.get("kept") for r in rows) else []),
+        "", markdown_table(header, table), ""])
 
 
 def plot(rows: list[dict], tasks: list[str], path: Path) -> None:

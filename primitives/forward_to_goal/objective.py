@@ -103,7 +103,7 @@ class ArriveObjective(Objective):
     Its goal feature (``obs[7]``) is the planar distance signed: negative once the car is past the
     goal along the task frame's +y (``goal_feature_kind = "signed-distance"``).
 
-    Why each change (evidence in ``benchmarks/results/forward_to_goal_skill.md``):
+    Why each change (evidence in ``benchmarks/results/forward_to_goal_skill_at7.md``):
     - (2) and (3) measure toward the goal, not along +y. (3) pays for driving at the velocity v*
       that heads for the goal at top speed and slows in proportion to the distance over its last
       ``approach_time`` x top speed metres (0.6 m): full marks at rest on the goal, none for flying

@@ -51,6 +51,7 @@ TUNED_TD3 = THESIS_TD3.replace(
     noise_theta=0.15,
     normalize_obs=True,
     encoder="goal-bearing",
+    symmetric_actor=True,
     critic_layer_norm=True,
     hidden_dims=(64, 64),
 )
@@ -63,13 +64,18 @@ TUNED_TD3 = THESIS_TD3.replace(
   2 of 5 seeds drove into a wall before the goal and 2 arrived in only 50-70% of the training worlds;
 - the ``goal-bearing`` observation encoder (``primitives.forward_to_goal.features``): goal, its
   bearing, velocity and lidar ranges in the car's frame, computed inside the actor from the 414 values;
+- a mirror-symmetric actor (``symmetric_actor``): its action for an observation averaged with the mirror
+  of its action for the mirrored observation, so a symmetric scene gets exactly zero steering. Steering at
+  rest earns no reward and the hinge angle is not observed, so without it each seed picked its own steering
+  at step 0 and drove with it (seed 0: 0.15 right of the controller), and equation 4 charged the swerve;
 - LayerNorm in the critics, TD3's own target smoothing (0.2, clipped at 0.5), learning rates 300x
   the thesis's, observation normalisation;
 - exploration noise of std 0.3 at every step, correlated over about 7 steps (0.3 s);
 - 64x64 networks (an update costs 4 ms on one core; 128x128 with batches of 256 cost 13 ms),
   batches of 128.
 
-Evidence, run by run: ``benchmarks/results/forward_to_goal_skill.md``.
+Evidence, run by run: ``benchmarks/results/forward_to_goal_skill.md`` (this preset) and
+``benchmarks/results/forward_to_goal_skill_at7.md`` (the ablations that led to it).
 """
 
 TUNED_DDPG = TUNED_TD3.replace(policy_delay=1, n_critics=1, policy_noise=0.0)

@@ -1,5 +1,6 @@
 """The monolithic baseline's world and budget (``benchmarks/monolithic.py``)."""
 
+import json
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -47,3 +48,18 @@ def test_the_budget_is_the_shipped_training_steps_of_each_primitive_the_task_use
 
     task = load_task("s-bend")  # forward-to-goal three times and turn twice: each counted once
     assert monolithic.budget(task) == steps("forward-to-goal") + steps("turn")
+
+
+def test_a_rerun_keeps_the_monolithic_rows_whose_runs_are_gone_and_only_those(tmp_path):
+    sys.path.insert(0, str(BENCHMARKS))
+    import compound_tasks
+
+    previous = tmp_path / "compound_tasks.json"
+    rows = [{"task": "s-bend", "agent": "monolithic (s-bend-s0)", "episodes": 50},
+            {"task": "dead-end", "agent": "monolithic (dead-end-s0)", "episodes": 50},
+            {"task": "box-pass", "agent": "monolithic (box-pass-s0)", "episodes": 20},
+            {"task": "s-bend", "agent": "composed", "episodes": 50}]
+    previous.write_text(json.dumps({"episodes": 50, "rows": rows}))
+    kept = compound_tasks.kept_monolithic(previous, ["s-bend", "dead-end", "box-pass"], 50, measured={"dead-end"})
+    assert [r["agent"] for r in kept] == ["monolithic (s-bend-s0)"] and kept[0]["kept"]
+    assert compound_tasks.kept_monolithic(tmp_path / "none.json", ["s-bend"], 50, set()) == []
