@@ -10,13 +10,15 @@ every skill:
   the goal's bearing, ``2 sin(bearing)``);
 - at cruise (planar speed 0.8-1.0 m/s): the share of steps where equation 4 charges its -1 (summed
   angular speeds over 0.09 rad/s), the mean absolute yaw rate and the mean absolute steering;
+- over the episode: the steps equation 4 charges and the steps the car moves (planar speed over
+  ``REST_SPEED``): a car that arrives early and holds still moves on few of its 400 steps;
 - the thesis reward (equations 1-5) per episode.
 
     .venv/bin/python benchmarks/steering_bias.py [--skills forward-to-goal@7 runs/skill/alone-s0 ...] \
         [--world boundary-free] [--episodes 20] [--out benchmarks/results]
 
 A skill is ``primitive@version`` (an export, ``@scripted`` the controller) or a training run's directory.
-Writes ``OUT/steering_bias.md`` and ``.json``.
+Writes ``OUT/steering_bias.md`` and ``.json`` (``steering_bias_WORLD`` for a world other than boundary-free).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from composer.skill import load_skill, parse_skill_ref
 from composer.transfer import transfer_task
 from envs import TIME_STEP
 from envs.frame import yaw_of
+from envs.objective import REST_SPEED
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.tables import markdown_table
 
@@ -85,6 +88,7 @@ def measure(ref: str, world: str, episodes: int) -> list[dict]:
                          "cruise_eq4_charged": float(np.mean(eq4[cruise] <= -1.0)) if cruise.any() else np.nan,
                          "cruise_abs_yaw_rate": float(np.mean(np.abs(yaw_rate[cruise]))) if cruise.any() else np.nan,
                          "cruise_abs_steering": float(np.mean(np.abs(steer[cruise]))) if cruise.any() else np.nan,
+                         "eq4_charged_steps": int(np.sum(eq4 <= -1.0)), "moving_steps": int(np.sum(speed > REST_SPEED)),
                          "thesis_reward": float(result.reward)})
         return rows
     finally:
@@ -98,6 +102,8 @@ def summary(rows: list[dict], scripted_first: np.ndarray) -> list[str]:
             f"{np.nanmean([r['cruise_eq4_charged'] for r in rows]):.0%}",
             f"{np.nanmean([r['cruise_abs_yaw_rate'] for r in rows]):.3f}",
             f"{np.nanmean([r['cruise_abs_steering'] for r in rows]):.3f}",
+            f"{np.mean([r['eq4_charged_steps'] for r in rows]):.0f}",
+            f"{np.mean([r['moving_steps'] for r in rows]):.0f}",
             f"{np.mean([r['thesis_reward'] for r in rows]):.1f}"]
 
 
@@ -112,15 +118,17 @@ def main(argv: list[str] | None = None) -> int:
     rows = {ref: measure(ref, args.world, args.episodes) for ref in ["forward-to-goal@scripted", *args.skills]}
     scripted_first = np.array([r["first_steering"] for r in rows["forward-to-goal@scripted"]])
     header = ["skill", "steering at step 0", "minus the controller's, mean", "cruise steps charged by eq 4",
-              "cruise mean abs yaw rate (rad/s)", "cruise mean abs steering", "thesis reward"]
+              "cruise mean abs yaw rate (rad/s)", "cruise mean abs steering", "steps charged by eq 4",
+              "steps moving", "thesis reward"]
     table = [summary(r, scripted_first) for r in rows.values()]
     text = "\n".join([
         "# Steering at rest and heading at cruise: where equation 4 is lost", "",
         f"`.venv/bin/python benchmarks/steering_bias.py --skills {' '.join(args.skills)} --world {args.world} "
         f"--episodes {args.episodes}`: episode k reset with seed k for every skill; cruise = planar speed "
         f"{CRUISE[0]}-{CRUISE[1]} m/s.", "", markdown_table(header, table), ""])
-    atomic_write_json(args.out / "steering_bias.json", {"world": args.world, "rows": rows})
-    atomic_write_text(args.out / "steering_bias.md", text)
+    name = "steering_bias" if args.world == "boundary-free" else f"steering_bias_{args.world}"
+    atomic_write_json(args.out / f"{name}.json", {"world": args.world, "rows": rows})
+    atomic_write_text(args.out / f"{name}.md", text)
     print(text)
     return 0
 

@@ -1,0 +1,19 @@
+"""The steering-bias diagnostic's per-episode counts (``benchmarks/steering_bias.py``)."""
+
+import sys
+from pathlib import Path
+
+import primitives
+
+assert primitives  # registers every primitive
+BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
+
+
+def test_the_controller_arrives_and_holds_so_it_moves_on_part_of_the_episode_only():
+    sys.path.insert(0, str(BENCHMARKS))
+    import steering_bias
+
+    (row,) = steering_bias.measure("forward-to-goal@scripted", "boundary-free", 1)
+    assert 50 < row["moving_steps"] < 300  # it drives about 4.5 m, then stands still for the rest of the 400 steps
+    assert 0 < row["eq4_charged_steps"] <= row["moving_steps"] + 5  # equation 4 charges while it moves
+    assert abs(row["first_steering"]) <= 0.2 and row["thesis_reward"] > 200.0
