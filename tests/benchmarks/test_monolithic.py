@@ -1,9 +1,7 @@
 """The monolithic baseline's world and budget (``benchmarks/monolithic.py``)."""
 
 import json
-import sys
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 
@@ -13,12 +11,10 @@ from envs.worlds import get_world
 from primitives.export import ArtifactStore
 
 assert primitives  # registers every primitive
-BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
 
 
 @pytest.fixture(scope="module")
 def monolithic():
-    sys.path.insert(0, str(BENCHMARKS))
     import monolithic
 
     return monolithic
@@ -51,7 +47,6 @@ def test_the_budget_is_the_shipped_training_steps_of_each_primitive_the_task_use
 
 
 def test_a_rerun_keeps_the_monolithic_rows_whose_runs_are_gone_and_only_those(tmp_path):
-    sys.path.insert(0, str(BENCHMARKS))
     import compound_tasks
 
     previous = tmp_path / "compound_tasks.json"

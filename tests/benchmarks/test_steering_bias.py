@@ -1,16 +1,11 @@
 """The steering-bias diagnostic's per-episode counts (``benchmarks/steering_bias.py``)."""
 
-import sys
-from pathlib import Path
-
 import primitives
 
 assert primitives  # registers every primitive
-BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
 
 
 def test_the_controller_arrives_and_holds_so_it_moves_on_part_of_the_episode_only():
-    sys.path.insert(0, str(BENCHMARKS))
     import steering_bias
 
     (row,) = steering_bias.measure("forward-to-goal@scripted", "boundary-free", 1)
