@@ -37,8 +37,10 @@ from primitives import get_spec
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.export.manifest import goal_feature_kind
 from primitives.learners.actor_file import load_actor
+from primitives.runs.evaluation_trace import EvaluationTrace
 from primitives.runs.layout import RunLayout
 from primitives.runs.metrics import read_metrics
+from primitives.runs.status import read_status
 from primitives.tables import markdown_table
 
 WORLDS = ("training", "dynamic-goal", "boundary-free", "continuous-path")
@@ -98,7 +100,7 @@ def evaluate_one(job: tuple[str | None, str, str, dict, int]) -> dict:
 
 def run_cost(run_dir: Path) -> dict:
     config = json.loads((run_dir / "config.json").read_text())
-    status = json.loads((run_dir / "status.json").read_text())
+    status = read_status(RunLayout(run_dir))
     seconds = (run_dir / "status.json").stat().st_mtime - (run_dir / "config.json").stat().st_mtime
     return {"env_steps": int(config["total_steps"]), "minutes": seconds / 60.0, "state": status["state"],
             "seed": int(config["seed"]), "best_step": (status.get("best") or {}).get("step")}
@@ -107,32 +109,71 @@ def run_cost(run_dir: Path) -> dict:
 def finished_runs(pattern: str) -> list[Path]:
     runs = []
     for path in sorted(glob.glob(pattern)):
-        status = Path(path) / "status.json"
-        if status.is_file() and json.loads(status.read_text()).get("state") == "finished":
+        layout = RunLayout(path)
+        if layout.status.is_file() and read_status(layout).get("state") == "finished":
             runs.append(Path(path))
     return runs
 
 
+def blocked_episodes(run: Path, seeds: list[int]) -> np.ndarray:
+    """Whether each of a run's evaluation episodes (reset ``seeds``) has a wall between the start and the goal."""
+    config = json.loads((run / "config.json").read_text())
+    env = get_spec(config["primitive"]).make(config["world"], **config["env_kwargs"])
+    try:
+        layouts = []
+        for seed in seeds:
+            env.reset(seed=int(seed))
+            layouts.append(env.unwrapped.layout)
+    finally:
+        env.close()
+    return np.array([layout is not None and layout.blocked for layout in layouts])
+
+
+def reachable_arrive_rates(run: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per training evaluation: its step, and two shares (NaN where there are no such episodes).
+
+    The share of its episodes with a reachable goal that arrived, and of the blocked ones that ended without a
+    collision.
+    """
+    traces = sorted(RunLayout(run).evaluations.glob("step-*.npz"))  # zero-padded: in step order
+    if not traces:
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    metas = [EvaluationTrace.load(path) for path in traces]
+    blocked = blocked_episodes(run, metas[0].seeds)
+    steps, arrive, held = [], [], []
+    for trace in metas:
+        outcomes = np.array(trace.outcomes)
+        steps.append(trace.step)
+        arrive.append(np.mean(outcomes[~blocked] == "arrived") if (~blocked).any() else np.nan)
+        held.append(np.mean(outcomes[blocked] != "collided") if blocked.any() else np.nan)
+    return np.array(steps), np.array(arrive), np.array(held)
+
+
 def learning_rows(name: str, runs: list[Path]) -> list[list[str]]:
-    """One row per run from its own training evaluations (10 episodes of its training distribution)."""
+    """One row per run from its own training evaluations (10 episodes of its training distribution).
+
+    Arrive rates count the episodes whose goal can be reached; in the blocked ones (a wall before the goal)
+    the skill is to stop before the wall, and the last column counts those that did not collide.
+    """
     rows = []
     for run in runs:
         ev = read_metrics(run / "metrics")["evaluations"]
-        if not len(ev["step"]):
+        steps, arrive, held = reachable_arrive_rates(run)
+        if not len(steps):
             continue
-        arrive, collide, steps = ev["success_rate"], ev["collision_rate"], ev["step"]
-        good = np.nonzero((arrive >= 0.9) & (collide == 0.0))[0]
-        tail = arrive[-4:]
-        rows.append([name, run.name, f"{int(steps[-1])}", f"{100 * arrive.max():.0f}%",
-                     f"{100 * tail.mean():.0f}%", f"{int(steps[good[0]])}" if len(good) else "never"])
+        collide = dict(zip(ev["step"].astype(int), ev["collision_rate"], strict=True))
+        good = [i for i, step in enumerate(steps) if arrive[i] >= 0.9 and collide.get(int(step), 1.0) == 0.0]
+        rows.append([name, run.name, f"{int(steps[-1])}", f"{100 * np.nanmax(arrive):.0f}%",
+                     f"{100 * np.nanmean(arrive[-4:]):.0f}%", f"{int(steps[good[0]])}" if good else "never",
+                     "-" if np.isnan(held).all() else f"{100 * np.nanmean(held[-4:]):.0f}%"])
     return rows
 
 
 def progression(groups: dict[str, list[Path]]) -> str:
     """The learning table of every run in ``groups`` (variants of the recipe, in the order given)."""
     rows = [row for name, runs in groups.items() for row in learning_rows(name, runs)]
-    headers = ["Variant", "Run", "Steps", "Best arrive rate", "Mean of last 4 evaluations",
-               "First evaluation with >= 90% arrived, no collision"]
+    headers = ["Variant", "Run", "Steps", "Best arrive rate (reachable goals)", "Mean of last 4 evaluations",
+               "First evaluation with >= 90% arrived, no collision", "Blocked goals without a collision (last 4)"]
     return markdown_table(headers, rows)
 
 

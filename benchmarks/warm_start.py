@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import statistics
 import subprocess
 import sys
@@ -28,6 +27,8 @@ from pathlib import Path
 
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.export import ArtifactStore
+from primitives.runs.layout import RunLayout
+from primitives.runs.status import read_status
 from primitives.tables import markdown_table
 
 THRESHOLD = 0.9
@@ -52,8 +53,8 @@ def source_run() -> str:
 
 
 def finished(run_dir: Path) -> bool:
-    status = run_dir / "status.json"
-    return status.is_file() and json.loads(status.read_text()).get("state") == "finished"
+    layout = RunLayout(run_dir)
+    return layout.status.is_file() and read_status(layout).get("state") == "finished"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -81,6 +81,11 @@ class EpisodeLayout:
     command: float = 0.0
     start_speed: float = 0.0
 
+    @property
+    def blocked(self) -> bool:
+        """A front wall stands between the start and the goal: no car can arrive (a maneuver never is)."""
+        return self.maneuver is None and self.front_wall is not None and self.front_wall < self.goal[1]
+
 
 @dataclass(frozen=True)
 class WorldDistribution:

@@ -17,7 +17,8 @@ preset            training preset, e.g. "thesis"
 seed              training seed
 training_steps    environment steps the exported actor was trained for (its evaluation's step)
 evaluation        the run's best/evaluation.json (mean_reward, std_reward, success_rate, ...)
-source_run        path, name, world, total_steps and the full config of the run
+source_run        path (relative to the working directory when under it), name, world, total_steps and
+                  the full config of the run
 goal_feature      what obs[7] holds for this actor: "distance" (the thesis's), "signed-distance"
                   (negative past the goal) or "heading-error" (a turn's, rad); optional, "distance"
                   when absent (older exports)
@@ -114,7 +115,7 @@ def build_manifest(
         "training_steps": int(run.evaluation["step"]),
         "evaluation": dict(run.evaluation),
         "source_run": {
-            "path": str(run.root),
+            "path": _portable(run.root),
             "name": run.root.name,
             "world": config["world"],
             "total_steps": int(config["total_steps"]),
@@ -231,3 +232,9 @@ def index_entry(manifest: Mapping[str, Any]) -> dict[str, Any]:
         "sha256": manifest["onnx"]["sha256"],
         "source_run": manifest["source_run"]["path"],
     }
+
+
+def _portable(path: Path) -> str:
+    """``path`` relative to the working directory when it lies under it (a checkout's ``runs/...``), else absolute."""
+    path = Path(path).absolute()
+    return str(path.relative_to(Path.cwd())) if path.is_relative_to(Path.cwd()) else str(path)

@@ -1,7 +1,12 @@
 """The forward-to-goal primitive: drive along +y to a goal ahead (the thesis's primitive)."""
 
 from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env, register_gym_ids
-from primitives.forward_to_goal.features import GoalBearingEncoder, GoalFrameEncoder, SteadyGoalBearingEncoder
+from primitives.forward_to_goal.features import (
+    GoalBearingEncoder,
+    GoalBearingFadeEncoder,
+    GoalFrameEncoder,
+    SteadyGoalBearingEncoder,
+)
 from primitives.forward_to_goal.objective import ForwardToGoalObjective
 from primitives.forward_to_goal.spec import SPEC
 from primitives.learners.encoders import register_encoder
@@ -9,6 +14,7 @@ from primitives.learners.encoders import register_encoder
 register_gym_ids()
 register_encoder("goal-frame", GoalFrameEncoder)
 register_encoder("goal-bearing", GoalBearingEncoder)
+register_encoder("goal-bearing-fade", GoalBearingFadeEncoder)
 register_encoder("goal-bearing-steady", SteadyGoalBearingEncoder)
 
 __all__ = [
@@ -17,6 +23,7 @@ __all__ = [
     "SPEC",
     "ForwardToGoalObjective",
     "GoalBearingEncoder",
+    "GoalBearingFadeEncoder",
     "GoalFrameEncoder",
     "SteadyGoalBearingEncoder",
     "make_env",

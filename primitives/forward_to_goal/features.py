@@ -21,6 +21,8 @@ scale at 1 m and at 10 m, where the body-frame offset of a 1-degree error is 2 c
 The goal sits at task-frame ``(0, y + sqrt(d^2 - x^2))``: ahead along +y, as the primitive's
 initiation condition promises, or behind when the observation's distance is signed and negative
 (``ArriveObjective``'s goal feature; with the thesis's unsigned distance the goal is always ahead).
+``goal-bearing-fade`` (``GoalBearingFadeEncoder``) fades the bearing out over the last 0.25 m, where a goal
+a centimetre away flips its direction each time the car rocks over it.
 ``goal-bearing-steady`` (``SteadyGoalBearingEncoder``) is ``goal-bearing`` without the velocity across
 the nose and the yaw rate (outputs 4 and 5): the chassis rocks on its suspension at speed, and those
 two values jump from step to step by more than the car's own turning does (a trained ``goal-bearing``
@@ -97,16 +99,33 @@ class GoalBearingEncoder(GoalFrameEncoder):
         super().__init__(obs_dim)
         self.out_dim = BEARING_OUT_DIM
 
+    fade_radius = 1e-3
+    """metres: nearer the goal, the bearing's sine and cosine shrink with the distance (``GoalBearingFadeEncoder``)"""
+
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         """Features ``(batch, 108)`` for observations ``(batch, 414)``."""
         scalars, ahead, left, distance = self._scalars(obs)
-        scale = distance.clamp_min(1e-3)
+        scale = distance.clamp_min(self.fade_radius)
         bearing = torch.stack([left / scale, ahead / scale], dim=1)
         return torch.cat([scalars, bearing, obs[:, self._lidar]], dim=1)
 
     def mirror(self) -> tuple[torch.Tensor, torch.Tensor]:
         """Index and sign of the left-right reflection: also the bearing's sine flips."""
         return mirror_reflection(self.out_dim, (1, 4, 5, 6), 8)
+
+
+class GoalBearingFadeEncoder(GoalBearingEncoder):
+    """``goal-bearing`` whose bearing fades out over the last ``fade_radius`` (0.25 m) to the goal.
+
+    The direction of a goal a centimetre away is not a heading error: it flips by half a turn each time the
+    rocking chassis crosses the goal, and with it the bearing's cosine (+1 -> -1) and sine. An actor of the
+    ``goal-bearing`` encoder holding on the goal read that flip, and answered it with throttle +0.5 / -0.4 on
+    alternate steps for the rest of the episode (seed 1 of the @8 recipe, continuous-path). Here outputs 6 and
+    7 are the body-frame offsets over max(distance, 0.25 m): the sine and cosine beyond 0.25 m, shrinking
+    continuously to zero at the goal.
+    """
+
+    fade_radius = 0.25
 
 
 class SteadyGoalBearingEncoder(GoalBearingEncoder):

@@ -88,7 +88,7 @@ class ArriveObjective(Objective):
     |-----------------------------|----------|----------------------------------------------------|--------------|
     | ``reward_collision``        | (1) same | -1 if the car touched a wall this step, else 1     | {-1, 1}      |
     | ``reward_closeness``        | (2)      | 1 - d / D, clipped                                 | [-1, 1]      |
-    | ``reward_linear_velocity``  | (3)      | 2 - 4 abs(v - v*) / top speed, clipped             | [-2, 2]      |
+    | ``reward_linear_velocity``  | (3)      | 2 - 4 h(abs(v - v*)) / top speed, clipped          | [-2, 2]      |
     | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / s_yaw - tilt / s_tilt, clipped | [-1, 1]      |
     |                             | (4) same | with ``angular_term = "thesis"``: equation 4       | [-1, 1]      |
     | ``reward_effort``           | new      | -w (throttle^2 + steering^2 / 4) - k abs(steering)  | [-1.25 w - k, 0] |
@@ -96,6 +96,7 @@ class ArriveObjective(Objective):
     | ``reward_crash``            | new      | -``collision_penalty`` on the step of a collision  | [-c, 0]      |
     | reward                      | (5)      | sum of the seven / 5                               |              |
 
+    h(e) is e, or with ``speed_tolerance`` t > 0 Huber's e^2 / 2t below t and e - t/2 above it.
     "At rest" is speed <= ``REST_SPEED``; w is ``effort_weight``, k ``steering_cost``; b is ``arrival_bonus``,
     p ``arrival_precision``; s_yaw is ``yaw_rate_scale``; tilt is abs(roll rate) + abs(pitch rate) and s_tilt
     ``tilt_rate_scale`` (0, the default, leaves tilting uncharged).
@@ -120,6 +121,11 @@ class ArriveObjective(Objective):
       ``angular_threshold`` on the summed angular speeds): with (3) paying for the speed target, standing
       still at the start costs -2 a step on (3), so the trap above is gone, and the actor is charged for the
       rolling that its steering corrections cause, which the thesis's measure charges.
+      ``speed_tolerance`` (off by default): a charge on abs(v - v*) keeps its full slope down to a zero error,
+      so a correction of a centimetre a second pays as much per unit as one of a metre; Huber's charge is
+      quadratic below t, so the correction shrinks with the error. Tried against one seed's rocking on the goal
+      (t = 0.2 m/s, 2 seeds): it did not end it; the cause was the goal's bearing flipping as the car crossed
+      the goal (``goal-bearing-fade`` in ``primitives.forward_to_goal.features``).
     - arrival: a reward for the state the skill promises, at rest on the goal; with
       ``arrival_precision`` > 0 it grows toward the goal's centre (the closeness term alone pays
       little for the last decimetres of a long approach).
@@ -148,12 +154,15 @@ class ArriveObjective(Objective):
     goal_radius: float = 0.5
     collision_penalty: float = 0.0
     stop_clearance: float = 0.0
+    speed_tolerance: float = 0.0
     angular_term: str = "yaw-ramp"
     angular_threshold: float = ANGULAR_THRESHOLD
 
     def __post_init__(self) -> None:
         if self.angular_term not in ANGULAR_TERMS:
             raise ValueError(f"angular_term {self.angular_term!r} is not one of {', '.join(ANGULAR_TERMS)}")
+        if not (math.isfinite(self.speed_tolerance) and self.speed_tolerance >= 0.0):
+            raise ValueError(f"speed_tolerance must be a finite number >= 0 (m/s), got {self.speed_tolerance}")
 
     def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
         """The seven components and their sum / 5 for one step."""
@@ -167,6 +176,11 @@ class ArriveObjective(Objective):
             speed = min(speed, max(0.0, s.clearance_ahead - self.stop_clearance) / self.approach_time)
         wanted = speed / max(distance, 1e-9)
         error = math.hypot(vx - wanted * dx, vy - wanted * dy) / s.top_speed
+        tolerance = self.speed_tolerance / s.top_speed
+        if error < tolerance:  # Huber: charged quadratically near zero, so a small error gets a small correction
+            error = 0.5 * error * error / tolerance
+        elif tolerance > 0.0:
+            error -= 0.5 * tolerance
         linear = min(2.0, max(-2.0, 2.0 - 4.0 * error))
         if self.angular_term == "thesis":
             spin = float(abs(s.angular_velocity).sum())

@@ -71,7 +71,7 @@ class Actor(nn.Module):
         if symmetric:
             if not hasattr(self.encoder, "mirror"):
                 raise ValueError(f"a symmetric actor needs an encoder that defines its mirror; {encoder!r} does not "
-                                 "(forward-to-goal's goal-frame, goal-bearing and goal-bearing-steady do)")
+                                 "(forward-to-goal's goal-frame and goal-bearing encoders do)")
             index, sign = self.encoder.mirror()
             self.register_buffer("mirror_index", index, persistent=False)
             self.register_buffer("mirror_sign", sign, persistent=False)

@@ -95,7 +95,9 @@ def test_a_blocked_episode_puts_the_front_wall_between_start_and_goal_and_change
     for seed in range(400):
         open_layout = VARIED.sample(np.random.default_rng(seed))
         layout = VARIED_BLOCKED.sample(np.random.default_rng(seed))
-        if layout.front_wall is not None and layout.front_wall < layout.goal[1]:
+        assert not open_layout.blocked
+        if layout.blocked:
+            assert layout.front_wall < layout.goal[1]
             blocked += 1
             assert layout.front_wall >= VARIED_BLOCKED.BLOCK_MIN
         else:

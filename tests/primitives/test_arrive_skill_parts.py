@@ -11,7 +11,12 @@ import primitives  # noqa: F401
 from composer.frames import step_frame, step_observation
 from envs import OBS_LAYOUT, OBS_SIZE, Situation
 from primitives.forward_to_goal import make_env
-from primitives.forward_to_goal.features import GoalBearingEncoder, GoalFrameEncoder, SteadyGoalBearingEncoder
+from primitives.forward_to_goal.features import (
+    GoalBearingEncoder,
+    GoalBearingFadeEncoder,
+    GoalFrameEncoder,
+    SteadyGoalBearingEncoder,
+)
 from primitives.forward_to_goal.objective import ArriveObjective, ForwardToGoalObjective
 from primitives.learners.actor_file import load_actor, save_actor
 from primitives.learners.buffer import ReplayBuffer
@@ -123,6 +128,23 @@ def test_the_goal_bearing_encoder_adds_the_bearings_sine_and_cosine():
     assert abs(with_bearing[0, 6].item()) < 1e-5  # straight at the goal: no bearing
 
 
+def test_the_fading_bearing_is_the_bearing_away_from_the_goal_and_continuous_across_it():
+    def facing_the_goal(signed_distances, x=0.002):  # the car on the +y axis, nose along +y, the goal 2 mm aside
+        obs = np.zeros((len(signed_distances), OBS_SIZE), dtype=np.float32)
+        obs[:, 0], obs[:, 7] = x, signed_distances
+        obs[:, 3:7] = [0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4)]
+        return torch.from_numpy(obs)
+
+    far = facing_the_goal([4.0, 0.6, -0.3])
+    torch.testing.assert_close(GoalBearingFadeEncoder()(far), GoalBearingEncoder()(far))
+    rocking = facing_the_goal([0.005, -0.005])  # 5 mm before the goal, then 5 mm past it
+    sharp, faded = GoalBearingEncoder()(rocking), GoalBearingFadeEncoder()(rocking)
+    assert sharp[0, 7] - sharp[1, 7] > 1.5  # the cosine flips from about +0.9 to -0.9
+    assert (faded[:, 6:8].abs() < 0.03).all()  # 5 mm over 0.25 m: nearly zero on both sides
+    torch.testing.assert_close(faded[:, :6], sharp[:, :6])
+    torch.testing.assert_close(faded[:, 8:], sharp[:, 8:])
+
+
 def test_the_steady_encoder_is_goal_bearing_without_the_rates_the_rocking_chassis_shakes():
     rng = np.random.default_rng(2)
     obs = torch.from_numpy(rng.normal(size=(4, OBS_SIZE)).astype(np.float32))
@@ -157,6 +179,20 @@ def test_with_a_stop_clearance_the_speed_term_pays_for_stopping_before_a_wall_in
     assert aware.reward(charging)[1]["linear_velocity"] < blind.reward(charging)[1]["linear_velocity"] - 1.0
     open_road = _situation(velocity=(0.0, 1.0))
     assert aware.reward(open_road) == blind.reward(open_road)
+
+
+def test_a_speed_tolerance_charges_small_speed_errors_quadratically_and_large_ones_less_half_the_tolerance():
+    exact, huber = ArriveObjective(), ArriveObjective(speed_tolerance=0.2)
+    on_goal = dict(position=(0.0, 4.0), reached=True)  # v* = 0: the speed is the error
+    for speed, charged in ((0.0, 0.0), (0.05, 0.05 ** 2 / 0.4), (0.2, 0.1), (0.6, 0.5)):
+        rocking = _situation(velocity=(0.0, speed), **on_goal)
+        assert huber.reward(rocking)[1]["linear_velocity"] == pytest.approx(2.0 - 4.0 * charged)
+        assert exact.reward(rocking)[1]["linear_velocity"] == pytest.approx(2.0 - 4.0 * speed)
+    with pytest.raises(ValueError, match="speed_tolerance must be a finite number >= 0"):
+        ArriveObjective(speed_tolerance=-0.1)
+    env = make_env("training", reward="arrive", speed_tolerance=0.2)
+    assert env.objective.speed_tolerance == 0.2
+    env.close()
 
 
 def test_the_arrive_envs_yaw_rate_scale_sets_how_much_turning_costs():
@@ -196,7 +232,7 @@ def _mirrored(obs: np.ndarray) -> np.ndarray:
     return mirrored
 
 
-@pytest.mark.parametrize("encoder", ["goal-frame", "goal-bearing", "goal-bearing-steady"])
+@pytest.mark.parametrize("encoder", ["goal-frame", "goal-bearing", "goal-bearing-fade", "goal-bearing-steady"])
 def test_a_symmetric_actor_steers_the_mirror_image_of_its_steering_in_a_mirrored_world(encoder, tmp_path):
     env = make_env("varied", reward="arrive")
     obs, _ = env.reset(seed=4)

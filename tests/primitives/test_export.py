@@ -178,7 +178,13 @@ def test_cli_export_list_and_show(tmp_path, capsys, monkeypatch):
     assert "speed <= 0.6" in out and "collided == 1" in out and "opset 17" in out
 
     assert _cli("show", "forward-to-goal", "--json", "--store", str(store)) == 0
-    assert json.loads(capsys.readouterr().out)["algorithm"] == "ddpg"
+    shown = json.loads(capsys.readouterr().out)
+    assert shown["algorithm"] == "ddpg"
+    assert shown["source_run"]["path"] == str(tmp_path / "run")  # outside the working directory: absolute
+
+    monkeypatch.chdir(tmp_path)  # a run under the working directory is named relative to it, as in a checkout
+    assert _cli("export", "run", "--store", "store") == 0
+    assert json.loads((store / "forward-to-goal" / "2" / "manifest.json").read_text())["source_run"]["path"] == "run"
 
 
 def _export_with_cached_observations(actor, spec, env_observations=None, **kwargs):
