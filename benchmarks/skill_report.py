@@ -1,6 +1,6 @@
 r"""The forward-to-goal skill, judged as a skill: every seed of a preset in every world, and at held-out variations.
 
-For each group of finished runs (``--group NAME=GLOB``, e.g. ``tuned=runs/skill/td3-tuned-s*``) it
+For each group of finished runs (``--group NAME=GLOB``, e.g. ``tuned=runs/skill/td3-tuned-s[0-9]``) it
 evaluates every run's best actor (``best/actor.pt``) in the four worlds (50 episodes of 400 steps,
 guard off) and in held-out variations of them (``HELD_OUT``: corridors, walls, grip and sensor noise
 outside the training distribution), beside the scripted controller. It reports, per seed and as
@@ -10,8 +10,8 @@ directory's timestamps). The first group is the shipped preset, the others are i
 ``--full N`` measures the first N groups in full (``--episodes`` per world and the held-out cases), the
 rest in the four worlds and before a wall that blocks the goal only (``--side-episodes``).
 
-    .venv/bin/python benchmarks/skill_report.py --group tuned='runs/skill/td3-tuned-s*' \\
-        [--group no-scripted-warmup='runs/skill/td3-random-warmup-s*' ...] [--episodes 50]
+    .venv/bin/python benchmarks/skill_report.py --group tuned='runs/skill/td3-tuned-s[0-9]' \\
+        [--group no-scripted-warmup='runs/skill/td3-random-warmup-s[0-9]' ...] [--episodes 50]
         [--side-episodes 20] [--full 1] [--jobs 2] [--out benchmarks/results]
 
 Writes ``OUT/forward_to_goal_skill.json`` (every figure) and ``OUT/forward_to_goal_skill.md`` (the
@@ -276,7 +276,8 @@ def tables(results: list[dict], groups: dict[str, list[Path]], costs: dict[str, 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--group", action="append", required=True, metavar="NAME=GLOB")
+    parser.add_argument("--group", action="append", required=True, metavar="NAME=GLOB",
+                        help="a group of runs; the glob is what follows the last '=', so a name may hold one")
     parser.add_argument("--variant", action="append", default=[], metavar="NAME=GLOB",
                         help="runs shown only by their training evaluations (earlier versions of the recipe)")
     parser.add_argument("--episodes", type=int, default=50, help="episodes per world, the --full groups and scripted")
@@ -289,16 +290,17 @@ def main() -> None:
     args = parser.parse_args()
     groups: dict[str, list[Path]] = {}
     for entry in args.group:
-        name, sep, pattern = entry.partition("=")
+        name, sep, pattern = entry.rpartition("=")
         if not sep:
             raise SystemExit(f"--group expects NAME=GLOB, got {entry!r}")
         groups[name] = finished_runs(pattern)
         if not groups[name]:
             raise SystemExit(f"group {name!r}: no finished run matches {pattern!r}")
+        print(f"group {name!r}: {', '.join(str(r) for r in groups[name])}", flush=True)
     costs = {str(run): run_cost(run) for runs in groups.values() for run in runs}
     results = gather(groups, args.episodes, args.side_episodes, args.jobs, args.cache, args.full)
     variants = {name: sorted(Path(p) for p in glob.glob(pattern))
-                for name, _, pattern in (v.partition("=") for v in args.variant)}
+                for name, _, pattern in (v.rpartition("=") for v in args.variant)}
     text = (tables(results, groups, costs, args.full) + "\n## Learning, run by run (training evaluations)\n\n"
             + progression({**groups, **variants}) + "\n")
     args.out.mkdir(parents=True, exist_ok=True)
