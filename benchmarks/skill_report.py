@@ -40,7 +40,7 @@ from primitives.learners.actor_file import load_actor
 from primitives.runs.evaluation_trace import EvaluationTrace
 from primitives.runs.layout import RunLayout
 from primitives.runs.metrics import read_metrics
-from primitives.runs.status import read_status
+from primitives.runs.status import is_finished, read_status
 from primitives.tables import markdown_table
 
 WORLDS = ("training", "dynamic-goal", "boundary-free", "continuous-path")
@@ -107,12 +107,7 @@ def run_cost(run_dir: Path) -> dict:
 
 
 def finished_runs(pattern: str) -> list[Path]:
-    runs = []
-    for path in sorted(glob.glob(pattern)):
-        layout = RunLayout(path)
-        if layout.status.is_file() and read_status(layout).get("state") == "finished":
-            runs.append(Path(path))
-    return runs
+    return [Path(path) for path in sorted(glob.glob(pattern)) if is_finished(RunLayout(path))]
 
 
 def blocked_episodes(run: Path, seeds: list[int]) -> np.ndarray:

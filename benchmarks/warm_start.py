@@ -28,7 +28,7 @@ from pathlib import Path
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.export import ArtifactStore
 from primitives.runs.layout import RunLayout
-from primitives.runs.status import read_status
+from primitives.runs.status import is_finished
 from primitives.tables import markdown_table
 
 THRESHOLD = 0.9
@@ -53,8 +53,7 @@ def source_run() -> str:
 
 
 def finished(run_dir: Path) -> bool:
-    layout = RunLayout(run_dir)
-    return layout.status.is_file() and read_status(layout).get("state") == "finished"
+    return is_finished(RunLayout(run_dir))
 
 
 def main(argv: list[str] | None = None) -> int:

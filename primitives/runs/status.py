@@ -29,6 +29,11 @@ def read_status(layout: RunLayout) -> dict[str, Any]:
         raise ValueError(f"{layout.status} is not readable JSON: {error}") from error
 
 
+def is_finished(layout: RunLayout) -> bool:
+    """Whether the run has a status.json and it says ``finished`` (a run still going, stopped or absent has not)."""
+    return layout.status.is_file() and read_status(layout).get("state") == "finished"
+
+
 def read_resumable_config(layout: RunLayout, config_type: Any) -> Any:
     """The run config of an unfinished run, via ``config_type.from_dict`` (``RunConfig`` or PPO's).
 
