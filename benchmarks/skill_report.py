@@ -66,10 +66,10 @@ EVERY_GROUP = (*WORLDS, "wall 3 m ahead, goal 6 m behind it")
 
 
 class TorchPolicy:
-    """A run's best actor behind the composer's ``Policy`` protocol (no export needed)."""
+    """A run's best actor (or ``actor_path``) behind the composer's ``Policy`` protocol (no export needed)."""
 
-    def __init__(self, run_dir: Path) -> None:
-        self.actor = load_actor(RunLayout(run_dir).best_actor).eval()
+    def __init__(self, run_dir: Path, actor_path: Path | None = None) -> None:
+        self.actor = load_actor(actor_path or RunLayout(run_dir).best_actor).eval()
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """Actions ``(2,)`` for one observation ``(414,)``."""
@@ -77,14 +77,14 @@ class TorchPolicy:
             return self.actor(torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1))[0].numpy()
 
 
-def run_skill(run_dir: str | None) -> Skill:
+def run_skill(run_dir: str | None, actor_path: Path | None = None) -> Skill:
     spec = get_spec("forward-to-goal")
     if run_dir is None:
         return scripted_skill()
     name = Path(run_dir).name
     config = json.loads((Path(run_dir) / "config.json").read_text())
-    return Skill("forward-to-goal", name, TorchPolicy(Path(run_dir)), str(config["algo"]).upper(), spec.initiation,
-                 spec.success, goal_feature=goal_feature_kind(spec, config))
+    return Skill("forward-to-goal", name, TorchPolicy(Path(run_dir), actor_path), str(config["algo"]).upper(),
+                 spec.initiation, spec.success, goal_feature=goal_feature_kind(spec, config))
 
 
 def evaluate_one(job: tuple[str | None, str, str, dict, int]) -> dict:

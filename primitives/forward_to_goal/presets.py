@@ -50,7 +50,7 @@ TUNED_TD3 = THESIS_TD3.replace(
     exploration_noise=0.3,
     noise_theta=0.15,
     normalize_obs=True,
-    encoder="goal-bearing",
+    encoder="goal-bearing-fade",
     symmetric_actor=True,
     critic_layer_norm=True,
     hidden_dims=(64, 64),
@@ -62,8 +62,9 @@ TUNED_TD3 = THESIS_TD3.replace(
   (RLPD's symmetric sampling, ``prior_fraction``), and the actor is pulled toward the controller's own
   noise-free action on them (TD3+BC's term with its alpha of 2.5, ``prior_bc_weight`` 0.4): without it,
   2 of 5 seeds drove into a wall before the goal and 2 arrived in only 50-70% of the training worlds;
-- the ``goal-bearing`` observation encoder (``primitives.forward_to_goal.features``): goal, its
-  bearing, velocity and lidar ranges in the car's frame, computed inside the actor from the 414 values;
+- the ``goal-bearing-fade`` observation encoder (``primitives.forward_to_goal.features``): goal, its
+  bearing, velocity and lidar ranges in the car's frame, computed inside the actor from the 414 values,
+  the bearing fading out over the last 0.25 m to the goal (where it flips as the chassis rocks over it);
 - a mirror-symmetric actor (``symmetric_actor``): its action for an observation averaged with the mirror
   of its action for the mirrored observation, so a symmetric scene gets exactly zero steering. Steering at
   rest earns no reward and the hinge angle is not observed, so without it each seed picked its own steering
@@ -89,14 +90,15 @@ critic on the 414 values, and 400k env steps (an on-policy learner sees each ste
 
 TUNED_SETUP = TrainingSetup(
     "varied-blocked-35",
-    {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1, "stop_clearance": 0.5},
+    {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1, "stop_clearance": 0.7, "collision_penalty": 5.0},
 )
 """The tuned presets train on the ``varied-blocked-35`` world distribution (goals 1-10 m, walls near, far
 or absent, lidar noise and dropout, wheel grip; in 35% of the episodes a wall stands between the start and
 the goal) with ``ArriveObjective``, its control cost, a yaw-rate term that is -1 from 0.2 rad/s
-(``yaw_rate_scale`` 0.1: the thesis's equation 4 charges any turning over 0.09 rad/s) and a speed target
-that stops 0.5 m before a wall ahead (``stop_clearance``); the thesis presets keep the training world and
-equations 1-5."""
+(``yaw_rate_scale`` 0.1: the thesis's equation 4 charges any turning over 0.09 rad/s), a speed target
+that stops 0.7 m before a wall ahead (``stop_clearance``) and a crash charge of 5 (``collision_penalty``: -1 on
+the thesis scale on the step of a collision, which equation 1 alone charges 0.4); the thesis presets keep the
+training world and equations 1-5."""
 
 PRESETS = {
     "thesis": {"td3": THESIS_TD3, "ddpg": THESIS_DDPG, "ppo": PPO_PRESETS["thesis"]},

@@ -28,6 +28,7 @@ class LearnerConfig(Hyperparameters):
         "warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
         "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
         "symmetric_actor": False, "prior_bc_weight": 0.0, "num_envs": 1, "updates_per_step": 1.0, "init_from": "",
+        "keep_evaluated_actors": False,
     }
 
     seed: int = hyperparameter(0, "seed of every random stream: networks, exploration, replay sampling, the env (SEED)")
@@ -107,6 +108,10 @@ class LearnerConfig(Hyperparameters):
     )
     torch_threads: int = hyperparameter(1, "torch intra-op threads (results depend on it, so it is part of the config)")
     keep_checkpoints: int = hyperparameter(2, "how many of the newest checkpoints to keep on disk")
+    keep_evaluated_actors: bool = hyperparameter(
+        False, "also keep every evaluated actor (RUN/evaluations/step-N.pt), not only the best: for studies of "
+        "which checkpoint to take (benchmarks/checkpoint_spread.py)"
+    )
 
     def __post_init__(self) -> None:
         for name in ("total_steps", "buffer_size", "batch_size", "policy_delay", "n_critics", "num_envs", "eval_every",

@@ -109,11 +109,16 @@ def finish_radius(env) -> float:
     return float(tolerance if tolerance is not None else getattr(unwrapped, "goal_radius", 0.5))
 
 
-def record_evaluation(result: Evaluation, actor: Actor, layout, metrics, best: dict | None) -> dict | None:
+def record_evaluation(result: Evaluation, actor: Actor, layout, metrics, best: dict | None,
+                      keep_actor: bool = False) -> dict | None:
     """Log ``result`` to ``evaluations.csv`` and keep ``actor`` in ``best/`` if it beats ``best``; the new best.
 
-    Both trainers keep their best actor by this rule: the highest mean evaluation reward so far.
+    Both trainers keep their best actor by this rule: the highest mean evaluation reward so far. With
+    ``keep_actor`` every evaluated actor is kept as well (``layout.evaluated_actor(step)``).
     """
+    if keep_actor:
+        layout.evaluations.mkdir(parents=True, exist_ok=True)
+        save_actor(actor, layout.evaluated_actor(result.step))
     is_best = best is None or result.mean_reward > best["mean_reward"]
     rewards = result.episode_rewards
     metrics.log(

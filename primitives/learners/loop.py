@@ -314,7 +314,8 @@ class OffPolicyTrainer:
         result = evaluate(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step, tracer)
         if tracer is not None:
             tracer.finish(self.step).save(self.layout.evaluation_trace(self.step))
-        self.best = record_evaluation(result, self.algorithm.actor, self.layout, self.metrics, self.best)
+        self.best = record_evaluation(result, self.algorithm.actor, self.layout, self.metrics, self.best,
+                                      self.hp.keep_evaluated_actors)
         self.last_evaluation = result.to_dict()
         self.checkpoint_due = True
         return result

@@ -6,7 +6,8 @@ RUN/metrics/               machine-readable metrics (steps, episodes, evaluation
 RUN/checkpoints/           resumable checkpoints, one per evaluation
 RUN/best/actor.pt          the best-scoring actor (``primitives.learners.actor_file`` format)
 RUN/best/evaluation.json   its evaluation: step, mean_reward, std_reward, episode_rewards, ...
-RUN/evaluations/           what each evaluation's episodes did (``step-<step>.npz``), for the recording
+RUN/evaluations/           what each evaluation's episodes did (``step-<step>.npz``), for the recording, and
+                           with ``keep_evaluated_actors`` the actor it evaluated (``step-<step>.pt``)
 RUN/plots/                 PNG curves
 RUN/training.rrd           Rerun recording: the scalars and every evaluation's behaviour
 """
@@ -69,6 +70,10 @@ class RunLayout:
     def evaluation_trace(self, step: int) -> Path:
         """``RUN/evaluations/step-<step>.npz``: the evaluation at training step ``step``."""
         return self.evaluations / f"step-{int(step):09d}.npz"
+
+    def evaluated_actor(self, step: int) -> Path:
+        """``RUN/evaluations/step-<step>.pt``: the actor evaluated at step ``step`` (``keep_evaluated_actors``)."""
+        return self.evaluations / f"step-{int(step):09d}.pt"
 
     @property
     def plots(self) -> Path:

@@ -59,7 +59,8 @@ def test_run_directory_holds_config_metrics_checkpoints_best_plots_and_recording
         "primitive": "forward-to-goal", "algo": "td3", "preset": "tuned", "seed": 0, "total_steps": 400,
         "world": "varied-blocked-35"}
     assert config["env_kwargs"] == {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1,
-                                    "stop_clearance": 0.5}
+                                    "stop_clearance": 0.7, "collision_penalty": 5.0}
+    assert config["hyperparameters"]["encoder"] == "goal-bearing-fade"
     assert config["hyperparameters"]["warmup"] == "scripted" and config["hyperparameters"]["prior_fraction"] == 0.5
     assert config["hyperparameters"]["prior_bc_weight"] == 0.4
     assert config["hyperparameters"]["actor_lr"] == 1e-3
@@ -184,6 +185,20 @@ def test_a_different_seed_gives_different_metrics(straight_run, tmp_path):
     train(_build_config(seed=1, total_steps=100), tmp_path / "other", progress=False)
     other = read_metrics(tmp_path / "other" / "metrics")["steps"]["reward"]
     assert not (other == read_metrics(straight_run.metrics)["steps"]["reward"][:100]).all()
+
+
+def test_keeping_the_evaluated_actors_keeps_one_per_evaluation_and_changes_nothing_else(straight_run, tmp_path):
+    assert not list(straight_run.evaluations.glob("step-*.pt"))  # off by default
+    layout = RunLayout(tmp_path / "kept")
+    train(_build_config(keep_evaluated_actors=True), layout.root, progress=False)
+    assert _same_metrics(straight_run, layout)
+    kept = {int(p.stem.split("-")[1]): p for p in layout.evaluations.glob("step-*.pt")}
+    assert sorted(kept) == [100, 200, 300, 400]
+    best = load_actor(layout.best_actor).state_dict()
+    same = {step: all(torch.equal(v, best[k]) for k, v in load_actor(path).state_dict().items())
+            for step, path in kept.items()}
+    assert same[json.loads(layout.best_evaluation.read_text())["step"]]
+    assert not all(same.values())  # the actor moved between evaluations, and each kept its own
 
 
 def test_a_corrupt_checkpoint_is_a_clear_error_and_is_left_untouched(interrupted_run, tmp_path):

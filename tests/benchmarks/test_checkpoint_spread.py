@@ -1,0 +1,37 @@
+"""The checkpoint spread: every kept actor of a run measured, and a clear refusal of a run that kept none."""
+
+import json
+
+import pytest
+from checkpoint_spread import CASES, kept_actors, tables
+
+from primitives.learners import resolve_config, train
+from primitives.runs import RunLayout
+
+
+@pytest.fixture(scope="module")
+def kept_run(tmp_path_factory):
+    config = resolve_config(
+        "forward-to-goal", "td3", "tuned", max_episode_steps=40, total_steps=200, learning_starts=60,
+        eval_every=100, eval_episodes=2, batch_size=16, hidden_dims=(16, 16), buffer_size=500,
+        keep_evaluated_actors=True)
+    root = tmp_path_factory.mktemp("runs") / "kept"
+    train(config, root, progress=False)
+    return root
+
+
+def test_a_run_that_kept_no_actor_is_refused_with_the_flag_to_use(tmp_path):
+    RunLayout(tmp_path).evaluations.mkdir(parents=True)
+    with pytest.raises(SystemExit, match="--keep-evaluated-actors true"):
+        kept_actors(tmp_path, 0)
+
+
+def test_kept_actors_are_found_by_step_and_the_table_marks_the_best(kept_run):
+    assert sorted(kept_actors(kept_run, 0)) == [100, 200]
+    assert sorted(kept_actors(kept_run, 150)) == [200]
+    best = json.loads(RunLayout(kept_run).best_evaluation.read_text())["step"]
+    results = [{"run": kept_run.name, "step": step, "case": case, "arrive_rate": 1.0, "collision_rate": 0.0,
+                "thesis_reward": 240.0 + step / 100} for step in (100, 200) for case in CASES]
+    text = tables(results, [kept_run], 1)
+    assert f"| {best} (best) |" in text
+    assert "| 241.0 | 241.5 | 242.0 |" in text  # min, median and max of boundary-free over the two actors
