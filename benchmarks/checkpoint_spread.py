@@ -21,11 +21,9 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-import torch
 from matplotlib.figure import Figure
-from skill_report import HELD_OUT, THESIS_TABLE_5, run_skill
+from skill_report import HELD_OUT, THESIS_TABLE_5, measure, run_skill
 
-from composer.transfer import TransferConfig, evaluate
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.runs.layout import RunLayout
 from primitives.runs.metrics import read_metrics
@@ -54,9 +52,7 @@ def kept_actors(run: Path, from_step: int) -> dict[int, Path]:
 
 def evaluate_actor(job: tuple[str, int, str, str, dict, int]) -> dict:
     run, step, label, world, variations, episodes = job
-    torch.set_num_threads(1)
-    actor = RunLayout(Path(run)).evaluated_actor(step)
-    row = evaluate([run_skill(run, actor)], TransferConfig((world,), episodes, 0, 400, False, 0, variations)).rows[0]
+    row = measure(run_skill(run, RunLayout(Path(run)).evaluated_actor(step)), world, variations, episodes)
     return {"run": Path(run).name, "step": step, "case": label, "arrive_rate": row.arrive_rate,
             "collision_rate": row.collision_rate, "thesis_reward": row.average_reward}
 

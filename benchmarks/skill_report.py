@@ -87,10 +87,15 @@ def run_skill(run_dir: str | None, actor_path: Path | None = None) -> Skill:
                  spec.initiation, spec.success, goal_feature=goal_feature_kind(spec, config))
 
 
+def measure(skill: Skill, world: str, variations: dict, episodes: int):
+    """``skill``'s transfer row in ``world`` with ``variations``: ``episodes`` of 400 steps, guard off, one thread."""
+    torch.set_num_threads(1)
+    return evaluate([skill], TransferConfig((world,), episodes, 0, 400, False, 0, variations)).rows[0]
+
+
 def evaluate_one(job: tuple[str | None, str, str, dict, int]) -> dict:
     run_dir, label, world, variations, episodes = job
-    torch.set_num_threads(1)
-    row = evaluate([run_skill(run_dir)], TransferConfig((world,), episodes, 0, 400, False, 0, variations)).rows[0]
+    row = measure(run_skill(run_dir), world, variations, episodes)
     return {"run": run_dir or "scripted", "case": label, "world": world, "variations": variations,
             "arrive_rate": row.arrive_rate, "pass_through_rate": row.pass_through_rate,
             "collision_rate": row.collision_rate, "goals_reached": row.mean_goals_reached,
