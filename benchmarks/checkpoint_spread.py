@@ -16,7 +16,6 @@ reward (equations 1-5); per run and world, the thesis reward's range over the st
 from __future__ import annotations
 
 import argparse
-import json
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -57,6 +56,16 @@ def evaluate_actor(job: tuple[str, int, str, str, dict, int]) -> dict:
             "collision_rate": row.collision_rate, "thesis_reward": row.average_reward}
 
 
+def best_rule_step(run: Path) -> int:
+    """The step of the actor a run keeps by default: its last new best training evaluation (the ``best`` column).
+
+    With ``average_actors_over`` the run's ``best/`` holds the average instead, so ``best/evaluation.json`` does
+    not tell this step; the metrics do.
+    """
+    table = read_metrics(RunLayout(run).metrics)["evaluations"]
+    return int(table["step"][np.flatnonzero(table["best"].astype(bool))[-1]])
+
+
 def training_evaluations(run: Path) -> dict[int, tuple[float, float]]:
     """Step -> (mean reward, collision rate) of the run's own evaluations."""
     table = read_metrics(RunLayout(run).metrics)["evaluations"]
@@ -71,12 +80,12 @@ def tables(results: list[dict], runs: list[Path], episodes: int) -> str:
     parts = [f"# Forward-to-goal: the skill from checkpoint to checkpoint\n\n{episodes} episodes per case and "
              "evaluated actor, seeds 0 and up, guard off. Cells: arrive rate / collision rate / thesis reward "
              "(equations 1-5). *Training evaluation*: the run's own mean reward over its evaluation episodes "
-             "(the rule that picks `best/actor.pt`, marked *best*) and their collision rate."]
+             "(the rule that picks a run's actor by default, its pick marked *best*) and their collision rate."]
     summary = []
     for run in runs:
         steps = by_run[run.name]
         own = training_evaluations(run)
-        best = json.loads(RunLayout(run).best_evaluation.read_text())["step"]
+        best = best_rule_step(run)
         rows = []
         for step, cases in sorted(steps.items()):
             reward, collisions = own.get(step, (float("nan"), float("nan")))

@@ -108,7 +108,13 @@ def run_cost(run_dir: Path) -> dict:
     status = read_status(RunLayout(run_dir))
     seconds = (run_dir / "status.json").stat().st_mtime - (run_dir / "config.json").stat().st_mtime
     return {"env_steps": int(config["total_steps"]), "minutes": seconds / 60.0, "state": status["state"],
-            "seed": int(config["seed"]), "best_step": (status.get("best") or {}).get("step")}
+            "seed": int(config["seed"]), "actor": actor_label(status.get("best") or {})}
+
+
+def actor_label(best: dict) -> str:
+    """Which evaluated actor a run kept: the best one's step, or the span of those it averaged."""
+    steps = best.get("averaged_steps")
+    return f"mean of {steps[0]}-{steps[-1]}" if steps else str(best.get("step"))
 
 
 def finished_runs(pattern: str) -> list[Path]:
@@ -266,11 +272,11 @@ def tables(results: list[dict], groups: dict[str, list[Path]], costs: dict[str, 
             cost = costs[str(run)]
             cells = [_cell([r for r in by_run[str(run)] if r["case"] == label], label == "dynamic-goal")
                      for label in cases() if any(r["case"] == label for r in by_run[str(run)])]
-            seed_rows.append([run.name, str(cost["env_steps"]), f"{cost['minutes']:.1f}", str(cost["best_step"]),
+            seed_rows.append([run.name, str(cost["env_steps"]), f"{cost['minutes']:.1f}", cost["actor"],
                               *cells])
         labels = [label for label in cases() if any(r["case"] == label for r in by_run[str(groups[name][0])])]
         lines += [f"## {name}: each seed", "",
-                  markdown_table(["Run", "Env steps", "Minutes", "Best at step", *labels], seed_rows), ""]
+                  markdown_table(["Run", "Env steps", "Minutes", "Actor (step)", *labels], seed_rows), ""]
     return "\n".join(lines)
 
 

@@ -29,6 +29,7 @@ def make_objective(
     reward: str = "thesis",
     arrival_bonus: float = 1.0,
     arrival_precision: float = 1.0,
+    approach_time: float = 0.6,
     effort_weight: float = 0.0,
     steering_cost: float = 0.0,
     yaw_rate_scale: float = 1.0,
@@ -42,16 +43,16 @@ def make_objective(
     """The forward-to-goal objective ``reward`` names, with its settings.
 
     ``"thesis"``: equations 1-5 (``ForwardToGoalObjective``). ``"arrive"``: ``ArriveObjective``, the tuned
-    preset's, with its ``arrival_bonus``, ``arrival_precision``, ``effort_weight``, ``steering_cost``,
-    ``yaw_rate_scale``, ``tilt_rate_scale``, ``collision_penalty``, ``stop_clearance``, ``speed_tolerance``
-    and ``angular_term``, whose ``"thesis"`` uses ``angular_threshold`` as equation 4 does; it never ends an
-    episode at the goal.
+    preset's, with its ``arrival_bonus``, ``arrival_precision``, ``approach_time``, ``effort_weight``,
+    ``steering_cost``, ``yaw_rate_scale``, ``tilt_rate_scale``, ``collision_penalty``, ``stop_clearance``,
+    ``speed_tolerance`` and ``angular_term``, whose ``"thesis"`` uses ``angular_threshold`` as equation 4 does; it
+    never ends an episode at the goal.
     """
     if reward == "thesis":
         return ForwardToGoalObjective(terminate_on_collision, terminate_on_goal, angular_threshold)
     if reward == "arrive":
         return ArriveObjective(
-            terminate_on_collision, arrival_bonus, arrival_precision, effort_weight=effort_weight,
+            terminate_on_collision, arrival_bonus, arrival_precision, approach_time, effort_weight=effort_weight,
             steering_cost=steering_cost, yaw_rate_scale=yaw_rate_scale, tilt_rate_scale=tilt_rate_scale,
             goal_radius=goal_radius, collision_penalty=collision_penalty, stop_clearance=stop_clearance,
             speed_tolerance=speed_tolerance, angular_term=angular_term, angular_threshold=angular_threshold,

@@ -109,7 +109,12 @@ class ArriveObjective(Objective):
       that heads for the goal at top speed and slows in proportion to the distance over its last
       ``approach_time`` x top speed metres (0.6 m): full marks at rest on the goal, none for flying
       past it. A first version paid speed toward the goal outside the radius and charged any motion
-      inside it; its actors hovered just outside the radius, where the pay flipped sign.
+      inside it; its actors hovered just outside the radius, where the pay flipped sign. ``approach_time``
+      0.3 s (slowing over about the last 0.3 m) arrives sooner: equation 4 charges the rocking of a moving chassis on
+      most moving steps, so the thesis's measure pays most for a car at rest on the goal. Measured on 5 seeds it
+      raised the thesis reward in boundary-free, and one seed drove into a wall 3 m before its goal in 3 of 10
+      episodes, as the wall's stop below runs on the same time, so the tuned preset keeps 0.6 s
+      (``benchmarks/results/forward_to_goal_skill.md``).
     - (4): the thesis's threshold of 0.09 rad/s on the summed angular speeds is crossed by the
       chassis's pitch whenever the car accelerates, so the term is -1 on almost every moving step and
       cancels the speed term: standing still was the learners' trap. Only turning (yaw) costs here.

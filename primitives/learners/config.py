@@ -28,7 +28,7 @@ class LearnerConfig(Hyperparameters):
         "warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
         "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
         "symmetric_actor": False, "prior_bc_weight": 0.0, "num_envs": 1, "updates_per_step": 1.0, "init_from": "",
-        "keep_evaluated_actors": False,
+        "keep_evaluated_actors": False, "average_actors_over": 0.0,
     }
 
     seed: int = hyperparameter(0, "seed of every random stream: networks, exploration, replay sampling, the env (SEED)")
@@ -113,6 +113,12 @@ class LearnerConfig(Hyperparameters):
         "which checkpoint to take (benchmarks/checkpoint_spread.py)"
     )
 
+    average_actors_over: float = hyperparameter(
+        0.0, "the run's actor (RUN/best/actor.pt) is the mean of the weights of every actor evaluated over this last "
+        "share of the run (0.5: the second half; stochastic weight averaging, primitives.learners.averaging), "
+        "evaluated once at the end; 0: off, the best-scoring evaluated actor"
+    )
+
     def __post_init__(self) -> None:
         for name in ("total_steps", "buffer_size", "batch_size", "policy_delay", "n_critics", "num_envs", "eval_every",
                      "eval_episodes", "torch_threads", "keep_checkpoints"):
@@ -121,6 +127,8 @@ class LearnerConfig(Hyperparameters):
         _check("buffer_size", self.buffer_size, self.buffer_size >= self.batch_size,
                f">= batch_size ({self.batch_size}), so that a batch is drawn from at least as many transitions")
         _check("seed", self.seed, self.seed >= 0, ">= 0")
+        _check("average_actors_over", self.average_actors_over, 0.0 <= self.average_actors_over <= 1.0,
+               "a share of the run in [0, 1] (0: off)")
         _check("gamma", self.gamma, 0.0 <= self.gamma <= 1.0, "in [0, 1]")
         _check("tau", self.tau, 0.0 < self.tau <= 1.0, "in (0, 1]")
         _check("noise_theta", self.noise_theta, 0.0 < self.noise_theta <= 1.0, "in (0, 1]")

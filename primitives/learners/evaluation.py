@@ -131,3 +131,15 @@ def record_evaluation(result: Evaluation, actor: Actor, layout, metrics, best: d
     atomic_write_json(layout.best_evaluation, result.to_dict())
     return result.to_dict()
 
+
+
+def record_average(result: Evaluation, actor: Actor, steps: list[int], layout) -> dict:
+    """Keep the averaged ``actor`` (of the actors evaluated at ``steps``) in ``best/``, whatever it scored.
+
+    With ``average_actors_over`` the run's actor is the average, not the best-scoring evaluated actor:
+    ``best/evaluation.json`` holds its ``result`` and ``averaged_steps``. Returns that dict.
+    """
+    save_actor(actor, layout.best_actor)
+    record = {**result.to_dict(), "averaged_steps": [int(step) for step in steps]}
+    atomic_write_json(layout.best_evaluation, record)
+    return record

@@ -33,6 +33,7 @@ What surrounds the steps (the run directory's lock, status, signals, the report)
 
 from __future__ import annotations
 
+import math
 import random
 from collections import deque
 from collections.abc import Callable
@@ -45,6 +46,7 @@ import torch
 from tqdm import tqdm
 
 from primitives.atomic import atomic_write_json
+from primitives.learners.averaging import ActorAverage
 from primitives.learners.buffer import ReplayBuffer
 from primitives.learners.checkpoint import (
     capture_rng,
@@ -56,7 +58,7 @@ from primitives.learners.checkpoint import (
 )
 from primitives.learners.config import RunConfig
 from primitives.learners.env_worker import LocalEnv, SubprocessEnv, make_run_env
-from primitives.learners.evaluation import Evaluation, evaluate, record_evaluation
+from primitives.learners.evaluation import Evaluation, evaluate, record_average, record_evaluation
 from primitives.learners.noise import CorrelatedGaussianNoise
 from primitives.learners.resolve import build_algorithm
 from primitives.registry import get_spec
@@ -114,6 +116,11 @@ class OffPolicyTrainer:
             kept = self.algorithm.load_networks(read_source_networks(hp.init_from))
             print(f"warm start from {hp.init_from}; kept their own initialisation (shapes differ): "
                   f"{', '.join(kept) or 'none'}")
+        self.average = None
+        """The running mean of the evaluated actors (``average_actors_over``), or None."""
+        if hp.average_actors_over > 0.0:
+            start = math.ceil((1.0 - hp.average_actors_over) * hp.total_steps)
+            self.average = ActorAverage(self.algorithm.actor, start)
         self.rng = np.random.default_rng(np.random.SeedSequence(hp.seed, spawn_key=(1,)))
         self.buffer = ReplayBuffer(
             hp.buffer_size, spec.obs_size, self.action_dim, np.random.SeedSequence(hp.seed, spawn_key=(2,))
@@ -191,6 +198,8 @@ class OffPolicyTrainer:
         self.episode, self.seeded = int(loop["episode"]), bool(loop["seeded"])
         self.recent.extend(loop["recent"])
         self.best, self.last_evaluation = loop["best"], loop["last_evaluation"]
+        if self.average is not None:
+            self.average.load_state_dict(loop["average"])
 
     def _streams(self) -> dict[str, np.random.Generator]:
         return {"loop": self.rng}
@@ -237,7 +246,9 @@ class OffPolicyTrainer:
                         callback(self)
                 if self.last_evaluation is None or self.last_evaluation["step"] != self.step:
                     self._evaluate()
-                if self.checkpoint_step != self.step:
+                if self.average is not None and "averaged_steps" not in (self.best or {}):
+                    self._adopt_average()
+                if self.checkpoint_due or self.checkpoint_step != self.step:
                     self._checkpoint()
             finally:
                 bar.close()
@@ -318,7 +329,15 @@ class OffPolicyTrainer:
                                       self.hp.keep_evaluated_actors)
         self.last_evaluation = result.to_dict()
         self.checkpoint_due = True
+        if self.average is not None:
+            self.average.add(self.algorithm.actor, self.step)
         return result
+
+    def _adopt_average(self) -> None:
+        """Make the averaged actor the run's actor, evaluated on the same episodes as every other."""
+        result = evaluate(self.average.actor, self.eval_env, self.eval_seeds, self.step)
+        self.best = record_average(result, self.average.actor, self.average.steps, self.layout)
+        self.checkpoint_due = True
 
     def _checkpoint(self) -> None:
         self.metrics.flush()
@@ -334,6 +353,7 @@ class OffPolicyTrainer:
                 "recent": list(self.recent),
                 "best": self.best,
                 "last_evaluation": self.last_evaluation,
+                **({"average": self.average.state_dict()} if self.average is not None else {}),
                 **self._extra_loop_state(),
             },
         }

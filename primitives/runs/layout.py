@@ -4,8 +4,10 @@ RUN/config.json            resolved config: primitive, algo, preset, seed, steps
 RUN/status.json            {"state": "running" | "interrupted" | "finished", "step": int}
 RUN/metrics/               machine-readable metrics (steps, episodes, evaluations)
 RUN/checkpoints/           resumable checkpoints, one per evaluation
-RUN/best/actor.pt          the best-scoring actor (``primitives.learners.actor_file`` format)
-RUN/best/evaluation.json   its evaluation: step, mean_reward, std_reward, episode_rewards, ...
+RUN/best/actor.pt          the run's actor (``primitives.learners.actor_file`` format): the best-scoring evaluated
+                           one, or with ``average_actors_over`` the mean of the evaluated ones' weights
+RUN/best/evaluation.json   its evaluation: step, mean_reward, std_reward, episode_rewards, ... (and
+                           ``averaged_steps``: the steps of the actors averaged)
 RUN/evaluations/           what each evaluation's episodes did (``step-<step>.npz``), for the recording, and
                            with ``keep_evaluated_actors`` the actor it evaluated (``step-<step>.pt``)
 RUN/plots/                 PNG curves

@@ -17,7 +17,7 @@ from primitives.runs.metrics import read_metrics
 def _config(**overrides):
     base = dict(total_steps=420, learning_starts=60, eval_every=160, eval_episodes=1, batch_size=16,
                 hidden_dims=(32, 32), buffer_size=1000, actor_lr=1e-3, critic_lr=1e-3, num_envs=3,
-                updates_per_step=0.5)
+                updates_per_step=0.5, average_actors_over=0.5)
     return resolve_config("forward-to-goal", "td3", "tuned", max_episode_steps=50, **{**base, **overrides})
 
 
@@ -52,8 +52,9 @@ def test_a_fleet_run_resumes_mid_episode_exactly_as_if_never_stopped(straight_fl
     for stream in ("steps", "episodes", "evaluations"):
         assert (interrupted.metrics / f"{stream}.csv").read_text() == (
             straight_fleet_run.metrics / f"{stream}.csv").read_text(), stream
-    assert json.loads(interrupted.best_evaluation.read_text()) == json.loads(
-        straight_fleet_run.best_evaluation.read_text())
+    best = json.loads(interrupted.best_evaluation.read_text())
+    assert best == json.loads(straight_fleet_run.best_evaluation.read_text())
+    assert best["averaged_steps"] == [321, 420]  # the evaluations in the second half (a fleet steps 3 cars at once)
     final = [torch.load(checkpoint_files(r)[-1][1], weights_only=True)["algorithm"]
              for r in (straight_fleet_run, interrupted)]
     for key, value in final[0]["actor"].items():

@@ -149,8 +149,9 @@ def test_resume_continues_exactly_as_if_never_stopped(straight_run, interrupted_
     _assert_resumes_exactly(straight_run, interrupted_run, tmp_path)
 
 
-@pytest.mark.parametrize("overrides", [{"matmul_dtype": "bfloat16"}, {"prior_bc_weight": 0.0}],
-                         ids=["bfloat16 updates", "no cloning of the scripted prior"])
+@pytest.mark.parametrize("overrides", [{"matmul_dtype": "bfloat16"}, {"prior_bc_weight": 0.0},
+                                       {"average_actors_over": 0.5}],
+                         ids=["bfloat16 updates", "no cloning of the scripted prior", "averaged actors"])
 def test_resume_with_other_updates_continues_exactly_as_if_never_stopped(overrides, tmp_path):
     straight = RunLayout(tmp_path / "straight")
     train(_build_config(**overrides), straight.root, progress=False)
@@ -199,6 +200,28 @@ def test_keeping_the_evaluated_actors_keeps_one_per_evaluation_and_changes_nothi
             for step, path in kept.items()}
     assert same[json.loads(layout.best_evaluation.read_text())["step"]]
     assert not all(same.values())  # the actor moved between evaluations, and each kept its own
+
+
+def test_the_averaged_actor_is_the_mean_of_the_evaluated_ones_and_changes_nothing_else(straight_run, tmp_path):
+    layout = RunLayout(tmp_path / "averaged")
+    train(_build_config(keep_evaluated_actors=True, average_actors_over=0.5), layout.root, progress=False)
+    assert _same_metrics(straight_run, layout)
+    record = json.loads(layout.best_evaluation.read_text())
+    assert record["averaged_steps"] == [200, 300, 400] and record["step"] == 400
+    kept = [load_actor(layout.evaluated_actor(step)) for step in record["averaged_steps"]]
+    averaged = load_actor(layout.best_actor)
+    for name, value in averaged.named_parameters():
+        mean = torch.stack([dict(actor.named_parameters())[name] for actor in kept]).mean(0)
+        assert torch.allclose(value, mean, atol=1e-6), name
+        assert not torch.allclose(value, dict(kept[-1].named_parameters())[name]), name
+    for name, value in averaged.named_buffers():  # the normaliser: the newest actor's
+        assert torch.equal(value, dict(kept[-1].named_buffers())[name]), name
+
+
+@pytest.mark.parametrize("share", [1.5, -0.1, float("nan")])
+def test_averaging_over_other_than_a_share_of_the_run_is_refused(share):
+    with pytest.raises(ValueError, match=r"average_actors_over must be a share of the run in \[0, 1\]"):
+        _build_config(average_actors_over=share)
 
 
 def test_a_corrupt_checkpoint_is_a_clear_error_and_is_left_untouched(interrupted_run, tmp_path):
