@@ -24,8 +24,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-from checkpoint_spread import best_rule_step, kept_actors
-from skill_report import HELD_OUT, THESIS_TABLE_5, WORLDS, measure, run_skill
+from checkpoint_spread import best_rule_step, kept_actors, measure_actor
+from skill_report import HELD_OUT, THESIS_TABLE_5, WORLDS
 
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.learners.actor_file import load_actor, save_actor
@@ -52,9 +52,8 @@ def averaged_actor(run: Path, share: float, path: Path) -> list[int]:
 
 def evaluate(job: tuple[str, str, str, str, str, dict, int]) -> dict:
     run, rule, actor_path, label, world, variations, episodes = job
-    row = measure(run_skill(run, Path(actor_path)), world, variations, episodes)
-    return {"run": Path(run).name, "rule": rule, "case": label, "arrive_rate": row.arrive_rate,
-            "collision_rate": row.collision_rate, "thesis_reward": row.average_reward}
+    figures = measure_actor(run, Path(actor_path), world, variations, episodes)
+    return {"run": Path(run).name, "rule": rule, "case": label, **figures}
 
 
 def tables(results: list[dict], picks: dict[str, dict], episodes: int, side_episodes: int) -> str:

@@ -49,11 +49,16 @@ def kept_actors(run: Path, from_step: int) -> dict[int, Path]:
     return actors
 
 
+def measure_actor(run: str, actor: Path, world: str, variations: dict, episodes: int) -> dict:
+    """Arrive rate, collision rate and thesis reward of ``run``'s actor file ``actor`` in ``world``."""
+    row = measure(run_skill(run, actor), world, variations, episodes)
+    return {"arrive_rate": row.arrive_rate, "collision_rate": row.collision_rate, "thesis_reward": row.average_reward}
+
+
 def evaluate_actor(job: tuple[str, int, str, str, dict, int]) -> dict:
     run, step, label, world, variations, episodes = job
-    row = measure(run_skill(run, RunLayout(Path(run)).evaluated_actor(step)), world, variations, episodes)
-    return {"run": Path(run).name, "step": step, "case": label, "arrive_rate": row.arrive_rate,
-            "collision_rate": row.collision_rate, "thesis_reward": row.average_reward}
+    figures = measure_actor(run, RunLayout(Path(run)).evaluated_actor(step), world, variations, episodes)
+    return {"run": Path(run).name, "step": step, "case": label, **figures}
 
 
 def best_rule_step(run: Path) -> int:
