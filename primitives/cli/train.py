@@ -58,7 +58,8 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument(
         "--sync-env", action="store_true",
-        help="step the env in this process (default: in a child process, beside the update, on 2+ CPUs)",
+        help="step the env and run the evaluations in this process (default on 2+ CPUs: each in a child "
+             "process, beside the updates; TD3/DDPG)",
     )
     live = parser.add_mutually_exclusive_group()
     live.add_argument("--viewer", action="store_true",

@@ -80,9 +80,10 @@ class ArriveObjective(Objective):
     ``tuned`` preset's reward; the thesis's own stays ``ForwardToGoalObjective``.
 
     With d the planar distance to the goal, D its value at the start, r the goal radius, v the
-    planar velocity and v* = min(top speed, d / T, (c - c_stop) / T) toward the goal, where T is
-    ``approach_time``, c the clearance straight ahead (``Situation.clearance_ahead``) and c_stop
-    ``stop_clearance`` (0, the default, leaves walls out of v*):
+    planar velocity and v* = min(top speed, d / T, (c - c_stop) / T_wall) toward the goal, where T is
+    ``approach_time``, c the clearance straight ahead (``Situation.clearance_ahead``), c_stop
+    ``stop_clearance`` (0, the default, leaves walls out of v*) and T_wall ``wall_approach_time`` (None, the
+    default, is T):
 
     | Component (``info`` key)    | Thesis   | Formula here                                       | Range        |
     |-----------------------------|----------|----------------------------------------------------|--------------|
@@ -142,7 +143,8 @@ class ArriveObjective(Objective):
       drive at full speed into it: standing before the wall earns -2 a step on (3), so driving on and
       ending the episode scores better than stopping. With the wall in v*, (3) pays for slowing to a
       stop ``stop_clearance`` before it, outside the lidar's 0.25 m blind zone (nearer walls read as
-      open space).
+      open space). ``wall_approach_time`` gives that stop its own time constant, so that a car can arrive
+      sooner at its goal (``approach_time`` 0.3 s) and still brake as early before a wall (0.6 s).
     - crash (off by default): with equation 1 alone a collision costs 0.4 on its one step, about what
       driving at full speed earns over it, so where a wall blocks the goal driving into it scores as
       well as stopping before it; a penalty makes the collision cost more than the episode's rest.
@@ -159,6 +161,7 @@ class ArriveObjective(Objective):
     goal_radius: float = 0.5
     collision_penalty: float = 0.0
     stop_clearance: float = 0.0
+    wall_approach_time: float | None = None
     speed_tolerance: float = 0.0
     angular_term: str = "yaw-ramp"
     angular_threshold: float = ANGULAR_THRESHOLD
@@ -168,6 +171,10 @@ class ArriveObjective(Objective):
             raise ValueError(f"angular_term {self.angular_term!r} is not one of {', '.join(ANGULAR_TERMS)}")
         if not (math.isfinite(self.speed_tolerance) and self.speed_tolerance >= 0.0):
             raise ValueError(f"speed_tolerance must be a finite number >= 0 (m/s), got {self.speed_tolerance}")
+        for name in ("approach_time", "wall_approach_time"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be a finite number of seconds > 0, got {value}")
 
     def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
         """The seven components and their sum / 5 for one step."""
@@ -178,7 +185,8 @@ class ArriveObjective(Objective):
         vx, vy = float(s.linear_velocity[0]), float(s.linear_velocity[1])
         speed = min(s.top_speed, distance / self.approach_time)
         if self.stop_clearance > 0.0:
-            speed = min(speed, max(0.0, s.clearance_ahead - self.stop_clearance) / self.approach_time)
+            wall_time = self.approach_time if self.wall_approach_time is None else self.wall_approach_time
+            speed = min(speed, max(0.0, s.clearance_ahead - self.stop_clearance) / wall_time)
         wanted = speed / max(distance, 1e-9)
         error = math.hypot(vx - wanted * dx, vy - wanted * dy) / s.top_speed
         tolerance = self.speed_tolerance / s.top_speed

@@ -17,15 +17,18 @@ With ``normalize_obs``, the running observation statistics are updated with each
 episode's observations, all at once.
 
 Every ``eval_every`` steps the actor is evaluated on its own env (fixed episode seeds, apart from
-training's) and the best actor so far is saved to ``best/``.
+training's) and the best actor so far is saved to ``best/``. With ``async_env`` a copy of the actor is
+evaluated in a child process (``EvaluationWorker``) while training goes on, and recorded when its result
+comes: the same numbers, the evaluations off the training's core.
 
 Episode-boundary rule (what makes resume exact): a checkpoint is written at the first episode end
-after each evaluation, never mid-episode, so it holds no episode in progress: the next step of a
-straight run and of a resumed one both start a new episode, from the env's restored
-``np_random``. A resumed run rebuilds the envs, restores every random stream, the networks, the
-optimisers and the replay buffer, drops metric rows past the checkpoint, and repeats the steps
-after it exactly. The final checkpoint, at ``total_steps``, may be mid-episode: resuming from it
-only finishes the run (status, plots, recording), as after a kill just after it was written.
+after each evaluation is recorded, never mid-episode nor with an evaluation still running, so it
+holds no episode in progress: the next step of a straight run and of a resumed one both start a new
+episode, from the env's restored ``np_random``. A resumed run rebuilds the envs, restores every
+random stream, the networks, the optimisers and the replay buffer, drops metric rows past the
+checkpoint, and repeats the steps after it exactly. The final checkpoint, at ``total_steps``, may be
+mid-episode: resuming from it only finishes the run (status, plots, recording), as after a kill
+just after it was written.
 
 What surrounds the steps (the run directory's lock, status, signals, the report) is
 ``primitives.runs.lifecycle``'s, shared with PPO.
@@ -33,6 +36,7 @@ What surrounds the steps (the run directory's lock, status, signals, the report)
 
 from __future__ import annotations
 
+import copy
 import math
 import random
 from collections import deque
@@ -58,7 +62,9 @@ from primitives.learners.checkpoint import (
 )
 from primitives.learners.config import RunConfig
 from primitives.learners.env_worker import LocalEnv, SubprocessEnv, make_run_env
+from primitives.learners.eval_worker import EvaluationWorker
 from primitives.learners.evaluation import Evaluation, evaluate, record_average, record_evaluation
+from primitives.learners.networks import Actor
 from primitives.learners.noise import CorrelatedGaussianNoise
 from primitives.learners.resolve import build_algorithm
 from primitives.registry import get_spec
@@ -92,9 +98,10 @@ class OffPolicyTrainer:
     A config with ``num_envs`` > 1 (or ``updates_per_step`` other than 1) builds the many-car
     ``primitives.learners.fleet_loop.FleetTrainer`` instead.
 
-    With ``async_env`` the training env steps in a child process while the update runs (same
-    results, faster on two or more cores). Building one seeds python's, numpy's and torch's global
-    generators with the run's seed (and a resume puts back their checkpointed states).
+    With ``async_env`` the training env steps in a child process while the update runs, and the
+    evaluations run in another while training goes on (same results, faster on two or more cores).
+    Building one seeds python's, numpy's and torch's global generators with the run's seed (and a
+    resume puts back their checkpointed states).
     """
 
     replays_episodes = False
@@ -126,6 +133,9 @@ class OffPolicyTrainer:
             hp.buffer_size, spec.obs_size, self.action_dim, np.random.SeedSequence(hp.seed, spawn_key=(2,))
         )
         self.eval_seeds = np.random.SeedSequence(hp.seed, spawn_key=(3,)).generate_state(hp.eval_episodes).tolist()
+        self.evaluator = EvaluationWorker(config, self.eval_seeds) if async_env else None
+        self._evaluated_actors: deque[Actor] = deque()
+        """The copies of the actor whose evaluations are still running in ``evaluator``, oldest first."""
         self.metrics = MetricsLog(self.layout.metrics)
         self.step = self.episode = self.checkpoint_step = 0
         self.recent: deque[float] = deque(maxlen=AVERAGE_WINDOW)
@@ -238,14 +248,17 @@ class OffPolicyTrainer:
                     self._train_step()
                     if self._evaluation_due():
                         self._evaluate()
-                    if self.checkpoint_due and self._checkpoint_allowed():
+                    self._record_finished_evaluations()
+                    if self.checkpoint_due and not self._evaluated_actors and self._checkpoint_allowed():
                         self._checkpoint()
                     if progress:
                         self._show(bar)
                     if callback is not None:
                         callback(self)
+                self._record_finished_evaluations(wait=True)
                 if self.last_evaluation is None or self.last_evaluation["step"] != self.step:
                     self._evaluate()
+                    self._record_finished_evaluations(wait=True)
                 if self.average is not None and "averaged_steps" not in (self.best or {}):
                     self._adopt_average()
                 if self.checkpoint_due or self.checkpoint_step != self.step:
@@ -259,6 +272,8 @@ class OffPolicyTrainer:
         """Release both envs, the live recording and the run directory (the run cannot continue after this)."""
         self.env.close()
         self.eval_env.close()
+        if self.evaluator is not None:
+            self.evaluator.close()
         if self.live is not None:
             self.live.close()
         if self.lock is not None:
@@ -320,18 +335,34 @@ class OffPolicyTrainer:
                 action = self.algorithm.actor(torch.from_numpy(obs).unsqueeze(0))[0].numpy()
         return np.clip(action + self.noise(), -1.0, 1.0).astype(np.float32)
 
-    def _evaluate(self) -> Evaluation:
-        tracer = EvaluationTracer() if self.trace_evaluations else None
+    def _evaluate(self) -> None:
+        """Evaluate the actor of this step: here, or handed to the evaluation worker with a copy of it."""
+        trace = self.layout.evaluation_trace(self.step) if self.trace_evaluations else None
+        if self.average is not None:
+            self.average.add(self.algorithm.actor, self.step)
+        if self.evaluator is not None:
+            actor = copy.deepcopy(self.algorithm.actor)
+            self.evaluator.submit(actor, self.step, trace)
+            self._evaluated_actors.append(actor)
+            return
+        tracer = EvaluationTracer() if trace is not None else None
         result = evaluate(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step, tracer)
         if tracer is not None:
-            tracer.finish(self.step).save(self.layout.evaluation_trace(self.step))
-        self.best = record_evaluation(result, self.algorithm.actor, self.layout, self.metrics, self.best,
+            tracer.finish(self.step).save(trace)
+        self._record(result, self.algorithm.actor)
+
+    def _record_finished_evaluations(self, wait: bool = False) -> None:
+        """Record what the evaluation worker has finished (all it was given, with ``wait``)."""
+        if self.evaluator is None or not self._evaluated_actors:
+            return
+        for result in self.evaluator.results(wait):
+            self._record(result, self._evaluated_actors.popleft())
+
+    def _record(self, result: Evaluation, actor: Actor) -> None:
+        self.best = record_evaluation(result, actor, self.layout, self.metrics, self.best,
                                       self.hp.keep_evaluated_actors)
         self.last_evaluation = result.to_dict()
         self.checkpoint_due = True
-        if self.average is not None:
-            self.average.add(self.algorithm.actor, self.step)
-        return result
 
     def _adopt_average(self) -> None:
         """Make the averaged actor the run's actor, evaluated on the same episodes as every other."""

@@ -181,6 +181,23 @@ def test_with_a_stop_clearance_the_speed_term_pays_for_stopping_before_a_wall_in
     assert aware.reward(open_road) == blind.reward(open_road)
 
 
+def test_a_wall_approach_time_sets_the_stop_before_a_wall_apart_from_the_stop_at_the_goal():
+    shared = ArriveObjective(approach_time=0.3, stop_clearance=0.5)
+    own = ArriveObjective(approach_time=0.3, stop_clearance=0.5, wall_approach_time=0.6)
+    braking = _situation(velocity=(0.0, 0.5), clearance=0.8)  # v* = 0.3 m / T_wall: 1.0 m/s or 0.5 m/s
+    assert shared.reward(braking)[1]["linear_velocity"] == pytest.approx(2.0 - 4.0 * 0.5)
+    assert own.reward(braking)[1]["linear_velocity"] == pytest.approx(2.0)
+    near_goal = _situation(position=(0.0, 3.85), velocity=(0.0, 0.5))  # v* = 0.15 m / 0.3 s, no wall
+    assert own.reward(near_goal) == shared.reward(near_goal)
+    assert own.reward(near_goal)[1]["linear_velocity"] == pytest.approx(2.0)
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="wall_approach_time must be a finite number of seconds > 0"):
+            ArriveObjective(wall_approach_time=bad)
+    env = make_env("training", reward="arrive", wall_approach_time=0.6)
+    assert env.objective.wall_approach_time == 0.6
+    env.close()
+
+
 def test_a_speed_tolerance_charges_small_speed_errors_quadratically_and_large_ones_less_half_the_tolerance():
     exact, huber = ArriveObjective(), ArriveObjective(speed_tolerance=0.2)
     on_goal = dict(position=(0.0, 4.0), reached=True)  # v* = 0: the speed is the error

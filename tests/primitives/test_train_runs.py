@@ -14,6 +14,8 @@ from rerun.chunk import RrdReader
 from primitives.learners import OffPolicyTrainer, resolve_config, resume, train
 from primitives.learners.actor_file import load_actor
 from primitives.learners.checkpoint import checkpoint_files
+from primitives.learners.eval_worker import EvaluationWorker
+from primitives.learners.networks import Actor
 from primitives.outcome import OUTCOMES
 from primitives.runs import RunLayout
 from primitives.runs.evaluation_trace import EvaluationTrace
@@ -177,9 +179,38 @@ def _assert_resumes_exactly(straight_run: RunLayout, interrupted_run: RunLayout,
             assert torch.equal(value, final[1][name][key]), f"{name}.{key}"
 
 
-def test_same_seed_gives_the_same_metrics_with_the_env_in_a_child_process(straight_run, tmp_path):
-    train(_build_config(), tmp_path / "again", progress=False, async_env=True)
-    assert _same_metrics(straight_run, RunLayout(tmp_path / "again"))
+def test_same_seed_gives_the_same_run_with_the_env_and_the_evaluations_in_child_processes(straight_run, tmp_path):
+    again = RunLayout(tmp_path / "again")
+    trainer = OffPolicyTrainer.create(_build_config(), again.root, async_env=True)
+    assert trainer.evaluator is not None
+    trainer.run(progress=False)
+    assert _same_metrics(straight_run, again)  # the evaluations' rows included
+    assert json.loads(again.best_evaluation.read_text()) == json.loads(straight_run.best_evaluation.read_text())
+    for name in sorted(p.name for p in straight_run.evaluations.glob("*.npz")):  # traces written by the worker
+        a, b = (EvaluationTrace.load(r.evaluations / name) for r in (straight_run, again))
+        assert a.outcomes == b.outcomes and all(np.array_equal(p, q) for p, q in zip(a.paths, b.paths, strict=True))
+    best = [load_actor(r.best_actor).state_dict() for r in (straight_run, again)]
+    assert all(torch.equal(value, best[1][key]) for key, value in best[0].items())
+
+
+def test_a_run_stopped_while_its_evaluation_runs_in_the_worker_resumes_exactly(straight_run, tmp_path):
+    stopped = RunLayout(tmp_path / "stopped")
+    with pytest.raises(KeyboardInterrupt):  # one step after the evaluation of step 200 was handed over
+        train(_build_config(), stopped.root, progress=False, callback=StopAt(201), async_env=True)
+    resume(stopped.root, progress=False, async_env=True)
+    assert _same_metrics(straight_run, stopped)
+    assert json.loads(stopped.best_evaluation.read_text()) == json.loads(straight_run.best_evaluation.read_text())
+
+
+def test_an_evaluation_that_fails_in_the_worker_is_raised_with_its_step_and_traceback():
+    worker = EvaluationWorker(_build_config(), [0])
+    try:
+        worker.submit(Actor(10, 2, (8, 8)), 7, None)  # reads 10 values where the env gives 414
+        with pytest.raises(RuntimeError, match=r"(?s)evaluation at step 7 failed in the evaluation worker.*Traceback"):
+            worker.results(wait=True)
+        assert worker.pending == 0
+    finally:
+        worker.close()
 
 
 def test_a_different_seed_gives_different_metrics(straight_run, tmp_path):
