@@ -88,7 +88,7 @@ class ArriveObjective(Objective):
     | Component (``info`` key)    | Thesis   | Formula here                                       | Range        |
     |-----------------------------|----------|----------------------------------------------------|--------------|
     | ``reward_collision``        | (1) same | -1 if the car touched a wall this step, else 1     | {-1, 1}      |
-    | ``reward_closeness``        | (2)      | 1 - d / D, clipped                                 | [-1, 1]      |
+    | ``reward_closeness``        | (2)      | 1 - (d + k_c max(0, c_stop - c)) / D, clipped      | [-1, 1]      |
     | ``reward_linear_velocity``  | (3)      | 2 - 4 h(abs(v - v*)) / top speed, clipped          | [-2, 2]      |
     | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / s_yaw - tilt / s_tilt, clipped | [-1, 1]      |
     |                             | (4) same | with ``angular_term = "thesis"``: equation 4       | [-1, 1]      |
@@ -97,7 +97,9 @@ class ArriveObjective(Objective):
     | ``reward_crash``            | new      | -``collision_penalty`` on the step of a collision  | [-c, 0]      |
     | reward                      | (5)      | sum of the seven / 5                               |              |
 
-    h(e) is e, or with ``speed_tolerance`` t > 0 Huber's e^2 / 2t below t and e - t/2 above it.
+    k_c is ``wall_creep_charge`` where a wall stands between the car and its goal (c < d), else 0 (its
+    default is 0: 1 - d / D everywhere). h(e) is e, or with ``speed_tolerance`` t > 0 Huber's e^2 / 2t
+    below t and e - t/2 above it.
     "At rest" is speed <= ``REST_SPEED``; w is ``effort_weight``, k ``steering_cost``; b is ``arrival_bonus``,
     p ``arrival_precision``; s_yaw is ``yaw_rate_scale``; tilt is abs(roll rate) + abs(pitch rate) and s_tilt
     ``tilt_rate_scale`` (0, the default, leaves tilting uncharged).
@@ -114,7 +116,9 @@ class ArriveObjective(Objective):
       0.3 s (slowing over about the last 0.3 m) arrives sooner: equation 4 charges the rocking of a moving chassis on
       most moving steps, so the thesis's measure pays most for a car at rest on the goal. Measured on 5 seeds it
       raised the thesis reward in boundary-free, and one seed drove into a wall 3 m before its goal in 3 of 10
-      episodes, as the wall's stop below runs on the same time, so the tuned preset keeps 0.6 s
+      episodes, as the wall's stop below ran on the same time. With the wall's stop on 0.6 s
+      (``wall_approach_time``) no seed touched that wall, but one arrived in 90% of the training world's episodes
+      and the mean did not rise, so the tuned preset keeps 0.6 s for both
       (``benchmarks/results/forward_to_goal_skill.md``).
     - (4): the thesis's threshold of 0.09 rad/s on the summed angular speeds is crossed by the
       chassis's pitch whenever the car accelerates, so the term is -1 on almost every moving step and
@@ -145,6 +149,11 @@ class ArriveObjective(Objective):
       stop ``stop_clearance`` before it, outside the lidar's 0.25 m blind zone (nearer walls read as
       open space). ``wall_approach_time`` gives that stop its own time constant, so that a car can arrive
       sooner at its goal (``approach_time`` 0.3 s) and still brake as early before a wall (0.6 s).
+    - ``wall_creep_charge`` (off by default): where a wall stands before the goal, 1 - d / D still pays for
+      every centimetre the car creeps toward the goal, that is toward the wall, inside its stop clearance; the
+      actors crept until the wall was in the lidar's blind zone, read open space and drove into it (seeds 0 and
+      3, one episode in ten of their training evaluations: a corridor 1.2-1.4 m wide, the start 0.5-0.6 rad off,
+      a wall 1-3 m ahead). With k_c > 1 a step inside the clearance costs more closeness than it gains.
     - crash (off by default): with equation 1 alone a collision costs 0.4 on its one step, about what
       driving at full speed earns over it, so where a wall blocks the goal driving into it scores as
       well as stopping before it; a penalty makes the collision cost more than the episode's rest.
@@ -162,6 +171,7 @@ class ArriveObjective(Objective):
     collision_penalty: float = 0.0
     stop_clearance: float = 0.0
     wall_approach_time: float | None = None
+    wall_creep_charge: float = 0.0
     speed_tolerance: float = 0.0
     angular_term: str = "yaw-ramp"
     angular_threshold: float = ANGULAR_THRESHOLD
@@ -171,6 +181,8 @@ class ArriveObjective(Objective):
             raise ValueError(f"angular_term {self.angular_term!r} is not one of {', '.join(ANGULAR_TERMS)}")
         if not (math.isfinite(self.speed_tolerance) and self.speed_tolerance >= 0.0):
             raise ValueError(f"speed_tolerance must be a finite number >= 0 (m/s), got {self.speed_tolerance}")
+        if not (math.isfinite(self.wall_creep_charge) and self.wall_creep_charge >= 0.0):
+            raise ValueError(f"wall_creep_charge must be a finite number >= 0, got {self.wall_creep_charge}")
         for name in ("approach_time", "wall_approach_time"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0.0):
@@ -181,7 +193,10 @@ class ArriveObjective(Objective):
         collision = -1.0 if s.collided else 1.0
         dx, dy = float(s.goal[0] - s.position[0]), float(s.goal[1] - s.position[1])
         distance = math.hypot(dx, dy)
-        closeness = min(1.0, max(-1.0, 1.0 - distance / s.start_goal_distance))
+        reach = distance
+        if self.wall_creep_charge > 0.0 and s.clearance_ahead < distance:
+            reach += self.wall_creep_charge * max(0.0, self.stop_clearance - s.clearance_ahead)
+        closeness = min(1.0, max(-1.0, 1.0 - reach / s.start_goal_distance))
         vx, vy = float(s.linear_velocity[0]), float(s.linear_velocity[1])
         speed = min(s.top_speed, distance / self.approach_time)
         if self.stop_clearance > 0.0:

@@ -99,7 +99,9 @@ class OffPolicyTrainer:
     ``primitives.learners.fleet_loop.FleetTrainer`` instead.
 
     With ``async_env`` the training env steps in a child process while the update runs, and the
-    evaluations run in another while training goes on (same results, faster on two or more cores).
+    evaluations run in another while training goes on (same results, faster on two or more cores);
+    the evaluations' process is spawned, so a script that trains this way needs multiprocessing's
+    ``if __name__ == "__main__":`` guard.
     Building one seeds python's, numpy's and torch's global generators with the run's seed (and a
     resume puts back their checkpointed states).
     """

@@ -198,6 +198,20 @@ def test_a_wall_approach_time_sets_the_stop_before_a_wall_apart_from_the_stop_at
     env.close()
 
 
+def test_a_wall_creep_charge_makes_creeping_toward_a_wall_before_the_goal_cost_closeness():
+    blind, charged = ArriveObjective(stop_clearance=0.7), ArriveObjective(stop_clearance=0.7, wall_creep_charge=2.0)
+    closeness = [[objective.reward(_situation(position=(0.0, y), clearance=3.0 - y))[1]["closeness"]
+                  for y in (2.3, 2.5, 2.7)] for objective in (blind, charged)]  # a wall at 3 m, the goal at 4 m
+    assert closeness[0] == sorted(closeness[0])  # without it, every step toward the wall pays
+    assert closeness[1][0] == closeness[0][0]  # at the clearance nothing changes yet
+    assert closeness[1] == sorted(closeness[1], reverse=True)  # inside it, each step costs
+    assert closeness[1][2] == pytest.approx(1.0 - (1.3 + 2.0 * 0.4) / 4.0)
+    goal_before_wall = _situation(position=(0.0, 3.8), clearance=0.4)  # the goal 0.2 m ahead, a wall 0.4 m
+    assert charged.reward(goal_before_wall) == blind.reward(goal_before_wall)
+    with pytest.raises(ValueError, match="wall_creep_charge must be a finite number >= 0"):
+        ArriveObjective(wall_creep_charge=-1.0)
+
+
 def test_a_speed_tolerance_charges_small_speed_errors_quadratically_and_large_ones_less_half_the_tolerance():
     exact, huber = ArriveObjective(), ArriveObjective(speed_tolerance=0.2)
     on_goal = dict(position=(0.0, 4.0), reached=True)  # v* = 0: the speed is the error
