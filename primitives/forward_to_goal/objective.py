@@ -153,7 +153,9 @@ class ArriveObjective(Objective):
       every centimetre the car creeps toward the goal, that is toward the wall, inside its stop clearance; the
       actors crept until the wall was in the lidar's blind zone, read open space and drove into it (seeds 0 and
       3, one episode in ten of their training evaluations: a corridor 1.2-1.4 m wide, the start 0.5-0.6 rad off,
-      a wall 1-3 m ahead). With k_c > 1 a step inside the clearance costs more closeness than it gains.
+      a wall 1-3 m ahead). With k_c > 1 a step inside the clearance costs more closeness than it gains. A
+      2-seed pilot with k_c = 2 did not end those collisions (one seed's actor drove into the wall at speed
+      instead), so the tuned preset leaves it off.
     - crash (off by default): with equation 1 alone a collision costs 0.4 on its one step, about what
       driving at full speed earns over it, so where a wall blocks the goal driving into it scores as
       well as stopping before it; a penalty makes the collision cost more than the episode's rest.
