@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import glob
 import json
-import math
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -29,7 +28,7 @@ from skill_report import HELD_OUT, THESIS_TABLE_5, WORLDS
 
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.learners.actor_file import load_actor, save_actor
-from primitives.learners.averaging import ActorAverage
+from primitives.learners.averaging import ActorAverage, first_averaged_step
 from primitives.runs.layout import RunLayout
 from primitives.tables import markdown_table
 
@@ -40,7 +39,7 @@ SIDE_CASES = ("goal 1 m, wall 0.5 m past it", "wall 1.5 m ahead, goal 4 m behind
 def averaged_actor(run: Path, share: float, path: Path) -> list[int]:
     """Save to ``path`` the mean of ``run``'s kept actors over the last ``share`` of it, as training builds it."""
     total = json.loads(RunLayout(run).config.read_text())["total_steps"]
-    actors = kept_actors(run, math.ceil((1.0 - share) * total))
+    actors = kept_actors(run, first_averaged_step(share, total))
     average = None
     for step, actor_path in sorted(actors.items()):
         actor = load_actor(actor_path)

@@ -11,11 +11,17 @@ weights are averaged; the observation normaliser is the newest actor's, as
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from torch.optim.swa_utils import AveragedModel
 
 from primitives.learners.networks import Actor
+
+
+def first_averaged_step(share: float, total_steps: int) -> int:
+    """The first env step whose evaluated actor is averaged in, for ``average_actors_over`` = ``share``."""
+    return math.ceil((1.0 - share) * total_steps)
 
 
 class ActorAverage:

@@ -12,6 +12,7 @@ import io
 import multiprocessing as mp
 import signal
 import traceback
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -55,8 +56,8 @@ def _serve(conn, config: dict[str, Any], seeds: list[int]) -> None:
 class EvaluationWorker:
     """A child process that evaluates actors on the run's env and seeds, in the order they are submitted.
 
-    ``submit`` returns at once; ``results`` hands back the finished ``Evaluation`` s, oldest first, and with
-    ``wait`` blocks until every submitted one is done. A failure in the child is raised here as
+    ``submit`` returns at once; ``results`` hands back the finished ``(Evaluation, actor)`` pairs, oldest
+    first, and with ``wait`` blocks until every submitted one is done. A failure in the child is raised here as
     ``RuntimeError`` with its traceback.
     """
 
@@ -66,18 +67,23 @@ class EvaluationWorker:
         self._process = context.Process(target=_serve, args=(child, config.to_dict(), list(seeds)), daemon=True)
         self._process.start()
         child.close()
-        self.pending = 0
+        self._actors: deque[Actor] = deque()
+        """The submitted actors whose results are not handed back yet, oldest first."""
+
+    @property
+    def pending(self) -> int:
         """Evaluations submitted and not yet handed back."""
+        return len(self._actors)
 
     def submit(self, actor: Actor, step: int, trace_path: Path | None) -> None:
         """Evaluate ``actor`` (a copy the caller no longer changes) as the evaluation of ``step``."""
         buffer = io.BytesIO()
         torch.save(actor, buffer)
         self._conn.send(("evaluate", int(step), buffer.getvalue(), None if trace_path is None else str(trace_path)))
-        self.pending += 1
+        self._actors.append(actor)
 
-    def results(self, wait: bool = False) -> list[Evaluation]:
-        """The evaluations finished so far (every pending one with ``wait``), in submission order."""
+    def results(self, wait: bool = False) -> list[tuple[Evaluation, Actor]]:
+        """The evaluations finished so far (every pending one with ``wait``) with their actors, in submission order."""
         done = []
         while self.pending and (wait or self._conn.poll()):
             try:
@@ -85,10 +91,10 @@ class EvaluationWorker:
             except EOFError as error:
                 raise RuntimeError(f"the evaluation worker (pid {self._process.pid}) exited with {self.pending} "
                                    f"evaluation(s) pending; exit code {self._process.exitcode}") from error
-            self.pending -= 1
+            actor = self._actors.popleft()
             if kind == "error":
                 raise RuntimeError(payload)
-            done.append(Evaluation(**payload))
+            done.append((Evaluation(**payload), actor))
         return done
 
     def close(self) -> None:

@@ -37,7 +37,6 @@ What surrounds the steps (the run directory's lock, status, signals, the report)
 from __future__ import annotations
 
 import copy
-import math
 import random
 from collections import deque
 from collections.abc import Callable
@@ -50,7 +49,7 @@ import torch
 from tqdm import tqdm
 
 from primitives.atomic import atomic_write_json
-from primitives.learners.averaging import ActorAverage
+from primitives.learners.averaging import ActorAverage, first_averaged_step
 from primitives.learners.buffer import ReplayBuffer
 from primitives.learners.checkpoint import (
     capture_rng,
@@ -128,7 +127,7 @@ class OffPolicyTrainer:
         self.average = None
         """The running mean of the evaluated actors (``average_actors_over``), or None."""
         if hp.average_actors_over > 0.0:
-            start = math.ceil((1.0 - hp.average_actors_over) * hp.total_steps)
+            start = first_averaged_step(hp.average_actors_over, hp.total_steps)
             self.average = ActorAverage(self.algorithm.actor, start)
         self.rng = np.random.default_rng(np.random.SeedSequence(hp.seed, spawn_key=(1,)))
         self.buffer = ReplayBuffer(
@@ -136,8 +135,6 @@ class OffPolicyTrainer:
         )
         self.eval_seeds = np.random.SeedSequence(hp.seed, spawn_key=(3,)).generate_state(hp.eval_episodes).tolist()
         self.evaluator = EvaluationWorker(config, self.eval_seeds) if async_env else None
-        self._evaluated_actors: deque[Actor] = deque()
-        """The copies of the actor whose evaluations are still running in ``evaluator``, oldest first."""
         self.metrics = MetricsLog(self.layout.metrics)
         self.step = self.episode = self.checkpoint_step = 0
         self.recent: deque[float] = deque(maxlen=AVERAGE_WINDOW)
@@ -251,7 +248,7 @@ class OffPolicyTrainer:
                     if self._evaluation_due():
                         self._evaluate()
                     self._record_finished_evaluations()
-                    if self.checkpoint_due and not self._evaluated_actors and self._checkpoint_allowed():
+                    if self.checkpoint_due and not self._evaluations_running() and self._checkpoint_allowed():
                         self._checkpoint()
                     if progress:
                         self._show(bar)
@@ -343,9 +340,7 @@ class OffPolicyTrainer:
         if self.average is not None:
             self.average.add(self.algorithm.actor, self.step)
         if self.evaluator is not None:
-            actor = copy.deepcopy(self.algorithm.actor)
-            self.evaluator.submit(actor, self.step, trace)
-            self._evaluated_actors.append(actor)
+            self.evaluator.submit(copy.deepcopy(self.algorithm.actor), self.step, trace)
             return
         tracer = EvaluationTracer() if trace is not None else None
         result = evaluate(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step, tracer)
@@ -355,10 +350,12 @@ class OffPolicyTrainer:
 
     def _record_finished_evaluations(self, wait: bool = False) -> None:
         """Record what the evaluation worker has finished (all it was given, with ``wait``)."""
-        if self.evaluator is None or not self._evaluated_actors:
-            return
-        for result in self.evaluator.results(wait):
-            self._record(result, self._evaluated_actors.popleft())
+        if self._evaluations_running():
+            for result, actor in self.evaluator.results(wait):
+                self._record(result, actor)
+
+    def _evaluations_running(self) -> bool:
+        return self.evaluator is not None and self.evaluator.pending > 0
 
     def _record(self, result: Evaluation, actor: Actor) -> None:
         self.best = record_evaluation(result, actor, self.layout, self.metrics, self.best,
