@@ -12,10 +12,9 @@ rest in the four worlds and before a wall that blocks the goal only (``--side-ep
 
     .venv/bin/python benchmarks/skill_report.py --group tuned='runs/skill/td3-tuned-s[0-9]' \\
         [--group no-scripted-warmup='runs/skill/td3-random-warmup-s[0-9]' ...] [--episodes 50]
-        [--side-episodes 20] [--full 1] [--jobs 2] [--out benchmarks/results]
+        [--side-episodes 20] [--full 1] [--jobs 2] [--out benchmarks/results] [--name forward_to_goal_skill]
 
-Writes ``OUT/forward_to_goal_skill.json`` (every figure) and ``OUT/forward_to_goal_skill.md`` (the
-tables) and prints the tables.
+Writes ``OUT/NAME.json`` (every figure) and ``OUT/NAME.md`` (the tables) and prints the tables.
 """
 
 from __future__ import annotations
@@ -293,6 +292,7 @@ def main() -> None:
     parser.add_argument("--full", type=int, default=1, help="groups measured in full: the first N (default 1)")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
+    parser.add_argument("--name", default="forward_to_goal_skill", help="the files' name: OUT/NAME.{md,json}")
     parser.add_argument("--cache", type=Path, default=Path("runs/skill_report_cache.json"),
                         help="results already computed, reused and extended (default runs/skill_report_cache.json)")
     args = parser.parse_args()
@@ -312,18 +312,19 @@ def main() -> None:
     text = (tables(results, groups, costs, args.full) + "\n## Learning, run by run (training evaluations)\n\n"
             + progression({**groups, **variants}) + "\n")
     args.out.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(args.out / "forward_to_goal_skill.json", {
+    atomic_write_json(args.out / f"{args.name}.json", {
         "episodes": args.episodes, "side_episodes": args.side_episodes,
         "groups": {k: [str(r) for r in v] for k, v in groups.items()},
         "costs": costs, "held_out": {k: {"world": w, "variations": v} for k, (w, v) in HELD_OUT.items()},
         "results": results})
-    atomic_write_text(args.out / "forward_to_goal_skill.md", (
+    atomic_write_text(args.out / f"{args.name}.md", (
         "# Forward-to-goal as a skill: arrive and stop, every world, every seed\n\n"
         f"{args.episodes} episodes of 400 steps per world and run for the first {args.full} group(s) and the scripted "
         f"controller, {args.side_episodes} per held-out case and per world for the other groups; seeds 0 and up, "
         "safety guard off. Made by `.venv/bin/python benchmarks/skill_report.py "
         + " ".join([*(f"--group '{g}'" for g in args.group), *(f"--variant '{v}'" for v in args.variant),
-                    f"--full {args.full}", f"--episodes {args.episodes}", f"--side-episodes {args.side_episodes}"])
+                    f"--full {args.full}", f"--episodes {args.episodes}", f"--side-episodes {args.side_episodes}",
+                    *([f"--name {args.name}"] if args.name != "forward_to_goal_skill" else [])])
         + "`.\n\n" + text))
     print(text)
 

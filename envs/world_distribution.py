@@ -246,7 +246,62 @@ VARIED_BLOCKED_35 = replace(
     "(at least 1 m ahead): there the skill is to stop before it.",
 )
 
-WORLD_DISTRIBUTIONS: dict[str, WorldDistribution] = {d.name: d for d in (VARIED, VARIED_BLOCKED, VARIED_BLOCKED_35)}
+
+@dataclass(frozen=True)
+class MixedDistribution:
+    """World distributions mixed by weight: each episode draws which one, then its layout from it.
+
+    For a corner of a wider family that a primitive must master but that the family draws rarely
+    (``parts`` = the family and the corner, the corner's weight being how often it is trained on).
+    """
+
+    name: str
+    description: str
+    parts: tuple[tuple[WorldDistribution, float], ...]
+    """(distribution, weight) pairs; the weights are relative (they need not sum to 1)"""
+    tags: tuple[str, ...] = field(default=("train",))
+
+    def __post_init__(self) -> None:
+        weights = [weight for _, weight in self.parts]
+        if not self.parts or not all(math.isfinite(w) and w > 0.0 for w in weights):
+            raise ValueError(f"mixed distribution {self.name!r}: parts must be (distribution, weight > 0) pairs, "
+                             f"got weights {weights}")
+
+    def with_overrides(self, **overrides) -> MixedDistribution:
+        """A copy with the same fields replaced in every part (each part refuses names it does not know)."""
+        parts = tuple((part.with_overrides(**overrides), weight) for part, weight in self.parts)
+        return replace(self, parts=parts)
+
+    def sample(self, rng: np.random.Generator) -> EpisodeLayout:
+        """One episode's layout: one draw picks the part, the part then draws its own (a fixed count per part)."""
+        weights = np.array([weight for _, weight in self.parts])
+        index = int(np.searchsorted(np.cumsum(weights) / weights.sum(), rng.uniform(), side="right"))
+        return self.parts[min(index, len(self.parts) - 1)][0].sample(rng)
+
+
+VARIED_BLOCKED_CONE = replace(
+    VARIED_BLOCKED_35, name="varied-blocked-cone", yaw_jitter=0.8,
+    description=VARIED_BLOCKED_35.description + " The start up to 0.8 rad off the goal's direction (forward-to-goal's "
+    "initiation cone) instead of 0.45.",
+)
+
+BLOCKED_CLOSE = replace(
+    VARIED_BLOCKED_35, name="blocked-close", side_walls=1.0, half_width=(0.6, 1.0), blocked=1.0,
+    goal_distance=(1.3, 4.0), front_gap=(0.3, 2.0), yaw_jitter=0.8,
+    description="A 1.2-2 m corridor, a wall 1-3.7 m ahead standing 0.3-2 m before the goal, the start up to "
+    "0.8 rad off: the skill is to stop before the wall and stay there, however near the goal behind it.",
+)
+
+VARIED_BLOCKED_CLOSE = MixedDistribution(
+    name="varied-blocked-close", parts=((VARIED_BLOCKED_35, 0.85), (BLOCKED_CLOSE, 0.15)),
+    description=VARIED_BLOCKED_35.description + " In another 15%, a narrow corridor, a heading up to 0.8 rad off "
+    "and a wall close before a near goal (``blocked-close``), the corner where learned actors crept into the wall.",
+)
+
+WORLD_DISTRIBUTIONS: dict[str, WorldDistribution | MixedDistribution] = {
+    d.name: d for d in (VARIED, VARIED_BLOCKED, VARIED_BLOCKED_35, VARIED_BLOCKED_CONE, BLOCKED_CLOSE,
+                         VARIED_BLOCKED_CLOSE)
+}
 """Every world distribution by name (primitives add theirs with ``register_world_distribution``)."""
 
 

@@ -50,7 +50,8 @@ SPEC = register_primitive(
         training=TRAINING,
         baseline=GoalSeekingController,
         measure=ForwardToGoalObjective,
-        extra_worlds=("varied", "varied-blocked", "varied-blocked-35"),
+        extra_worlds=("varied", "varied-blocked", "varied-blocked-35", "varied-blocked-cone", "blocked-close",
+                      "varied-blocked-close"),
         sensor=LIDAR_SENSOR,
     )
 )

@@ -116,3 +116,42 @@ def test_forward_to_goal_trains_where_its_preset_says_or_where_asked():
     assert spec.run_setup("tuned", "varied-blocked")[0] == "varied-blocked"
     with pytest.raises(ValueError, match="has no world 'varied-closed'; expected one of .*varied-blocked"):
         spec.run_setup("tuned", "varied-closed")
+
+
+def test_a_mixed_distribution_draws_its_parts_by_weight_and_each_episode_from_its_seed():
+    from envs.world_distribution import BLOCKED_CLOSE, VARIED_BLOCKED_35, VARIED_BLOCKED_CLOSE, MixedDistribution
+
+    layouts = [VARIED_BLOCKED_CLOSE.sample(np.random.default_rng(seed)) for seed in range(600)]
+    close = [lay for lay in layouts if lay.side_walls and lay.half_width <= 1.0 and lay.blocked
+             and lay.goal[1] <= 4.0]
+    assert 0.15 <= len(close) / 600 < 0.25  # the 15% corner, plus the wider part's own draws of it
+    assert all(lay.front_wall >= BLOCKED_CLOSE.BLOCK_MIN for lay in close)
+    again = [VARIED_BLOCKED_CLOSE.sample(np.random.default_rng(seed)) for seed in range(20)]
+    assert again == layouts[:20]
+    only_wide = MixedDistribution("wide", "", ((VARIED_BLOCKED_35, 1.0),))
+    rng, reference = np.random.default_rng(3), np.random.default_rng(3)
+    reference.uniform()  # the part's pick
+    assert only_wide.sample(rng) == VARIED_BLOCKED_35.sample(reference)
+    short = VARIED_BLOCKED_CLOSE.with_overrides(goal_distance=2.0)
+    assert {part.goal_distance for part, _ in short.parts} == {(2.0, 2.0)}
+    with pytest.raises(ValueError, match="weight > 0"):
+        MixedDistribution("bad", "", ((VARIED, 0.0),))
+    with pytest.raises(ValueError, match="no field"):
+        VARIED_BLOCKED_CLOSE.with_overrides(goal_radius=1.0)
+    spec = primitives.get_spec("forward-to-goal")
+    assert spec.run_setup("tuned", "varied-blocked-close")[0] == "varied-blocked-close"
+
+
+def test_the_cone_distribution_starts_as_far_off_as_forward_to_goals_initiation_cone():
+    import math
+
+    from envs.world_distribution import VARIED_BLOCKED_35, VARIED_BLOCKED_CONE
+    from primitives.forward_to_goal.spec import GOAL_CONE
+
+    def offsets(distribution):
+        rng = np.random.default_rng(0)
+        layouts = [distribution.sample(rng) for _ in range(500)]
+        return [abs(lay.yaw - math.atan2(lay.goal[1], lay.goal[0])) for lay in layouts]  # from the goal's direction
+
+    assert max(offsets(VARIED_BLOCKED_35)) < 0.46
+    assert 0.75 < max(offsets(VARIED_BLOCKED_CONE)) <= GOAL_CONE

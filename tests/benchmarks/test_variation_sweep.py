@@ -1,0 +1,37 @@
+"""The variation sweep: its draws are valid variations, reproducible, and its tables name what failed."""
+
+import numpy as np
+from variation_sweep import REFERENCE, blocked, draw_variation, failure_rows, measure_one, summary_rows
+
+from composer.variations import check_variations
+
+
+def test_the_draws_are_known_variations_from_their_seed_and_cover_open_walled_and_blocked_worlds():
+    draws = [draw_variation(np.random.default_rng(7)) for _ in range(2)]
+    assert draws[0] == draws[1]
+    rng = np.random.default_rng(0)
+    drawn = [draw_variation(rng) for _ in range(300)]
+    for _, variations in drawn:
+        check_variations(variations)
+        assert 1.0 <= variations["goal_distance"] <= 12.0 and variations["yaw_jitter"] <= 0.8
+        if blocked(variations):
+            assert 1.0 <= variations["front_wall"] < variations["goal_distance"]
+    fronts = [v["front_wall"] for _, v in drawn]
+    assert "none" in fronts and any(blocked(v) for _, v in drawn)
+    assert any(isinstance(f, float) and f > v["goal_distance"] for f, (_, v) in zip(fronts, drawn, strict=True))
+    assert {w for w, _ in drawn} == {"training", "continuous-path", "boundary-free"}
+    assert {v["side_walls"] for _, v in drawn} == {True, False}
+
+
+def test_the_scripted_controller_arrives_in_a_drawn_variation_and_only_failures_are_listed():
+    variations = {"goal_distance": 3.0, "front_wall": "none", "wheel_friction": 1.0}
+    row = measure_one((REFERENCE, 0, "continuous-path", variations, 1))
+    assert row["arrive_rate"] == 1.0 and row["collision_rate"] == 0.0 and not row["blocked"]
+    crashed = {**row, "skill": "other", "arrive_rate": 0.0, "collision_rate": 1.0}
+    fine_elsewhere = {**row, "variation": 1}
+    results = [row, crashed, fine_elsewhere, {**fine_elsewhere, "skill": "other"}]
+    failures = failure_rows(results, [REFERENCE, "other"])
+    assert [f[0] for f in failures] == ["0"]
+    assert failures[0][-2:] == ["100% / 0%", "0% / 100%"]
+    summary = summary_rows(results, [REFERENCE, "other"])
+    assert summary[1][2] == "50.0% (0%)" and summary[1][3] == "50.0% (100%)"
