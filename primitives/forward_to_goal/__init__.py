@@ -2,6 +2,7 @@
 
 from primitives.forward_to_goal.env import GYM_IDS, MAX_EPISODE_STEPS, make_env, register_gym_ids
 from primitives.forward_to_goal.features import (
+    DropoutProofEncoder,
     GoalBearingEncoder,
     GoalBearingFadeEncoder,
     GoalFrameEncoder,
@@ -16,11 +17,13 @@ register_encoder("goal-frame", GoalFrameEncoder)
 register_encoder("goal-bearing", GoalBearingEncoder)
 register_encoder("goal-bearing-fade", GoalBearingFadeEncoder)
 register_encoder("goal-bearing-steady", SteadyGoalBearingEncoder)
+register_encoder("goal-bearing-dropout-proof", DropoutProofEncoder)
 
 __all__ = [
     "GYM_IDS",
     "MAX_EPISODE_STEPS",
     "SPEC",
+    "DropoutProofEncoder",
     "ForwardToGoalObjective",
     "GoalBearingEncoder",
     "GoalBearingFadeEncoder",

@@ -33,7 +33,10 @@ corridor's axis, for ``Actor(symmetric=True)``): the sideways values change sign
 swap ends (ray i points at the angle ray 99 - i points at, mirrored), and of the actions the steering
 changes sign (``action_mirror``).
 
-Only multiplications, additions and a square root: the exported ONNX graph stays simple.
+``goal-bearing-dropout-proof`` (``DropoutProofEncoder``) is ``goal-bearing-fade`` with each ray the nearest hit of
+itself and its neighbours, so that a ray dropping out does not read as open space.
+
+Only multiplications, additions, minima and a square root: the exported ONNX graph stays simple.
 """
 
 from __future__ import annotations
@@ -126,6 +129,30 @@ class GoalBearingFadeEncoder(GoalBearingEncoder):
     """
 
     fade_radius = 0.25
+
+
+class DropoutProofEncoder(GoalBearingFadeEncoder):
+    """``goal-bearing-fade`` whose lidar rays each read the nearest hit within ``window`` rays of their own.
+
+    A lidar ray that drops out reports "no hit", the same as open space: an actor of the preset stopping
+    before a wall read one dropped ray straight ahead as the way clear and drove into it (5-7% dropout, a wall
+    before the goal; ``benchmarks/variation_sweep.py``). Here ray i is the minimum of the hit fractions of rays
+    i - window to i + window (the fan's ends take what they have): up to ``window`` neighbouring dropouts in a
+    row are filled from the rays beside them, and an obstacle widens by at most ``window`` rays (2.7 degrees each)
+    on either side. The window is symmetric, so the mirror of the features is unchanged.
+    """
+
+    window = 2
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """Features ``(batch, 108)`` for observations ``(batch, 414)``: the rays min-filtered."""
+        features = super().forward(obs)
+        rays = features[:, 8:]
+        padded = torch.nn.functional.pad(rays, (self.window, self.window), value=1.0)
+        nearest = rays
+        for shift in range(2 * self.window + 1):
+            nearest = torch.minimum(nearest, padded[:, shift:shift + NUM_RAYS])
+        return torch.cat([features[:, :8], nearest], dim=1)
 
 
 class SteadyGoalBearingEncoder(GoalBearingEncoder):

@@ -145,6 +145,27 @@ def test_the_fading_bearing_is_the_bearing_away_from_the_goal_and_continuous_acr
     torch.testing.assert_close(faded[:, 8:], sharp[:, 8:])
 
 
+def test_the_dropout_proof_encoder_fills_dropped_rays_from_their_neighbours_and_keeps_the_rest():
+    from primitives.forward_to_goal import DropoutProofEncoder
+
+    env = make_env("training")
+    obs, _ = env.reset(seed=0)
+    env.close()
+    rays = OBS_LAYOUT["lidar_hit_fraction"]
+    seen = torch.from_numpy(obs[None])
+    dropped = seen.clone()
+    dropped[0, rays.start + 49:rays.start + 51] = 1.0  # the two rays straight ahead report no hit
+    dropped[0, rays.start] = 1.0  # and the fan's first
+    plain, proof = GoalBearingFadeEncoder()(seen), DropoutProofEncoder()(dropped)
+    torch.testing.assert_close(proof[:, :8], plain[:, :8])
+    wall = plain[0, 8:]
+    assert (wall < 1.0).all()  # the training world's corridor: every ray hits
+    assert (proof[0, 8:] <= wall + 1e-6).all() and proof[0, 8 + 49] < 1.0 and proof[0, 8] < 1.0
+    window = DropoutProofEncoder.window
+    expected = torch.stack([wall[max(0, i - window):i + window + 1].min() for i in range(len(wall))])
+    torch.testing.assert_close(DropoutProofEncoder()(seen)[0, 8:], expected)
+
+
 def test_the_steady_encoder_is_goal_bearing_without_the_rates_the_rocking_chassis_shakes():
     rng = np.random.default_rng(2)
     obs = torch.from_numpy(rng.normal(size=(4, OBS_SIZE)).astype(np.float32))
@@ -263,7 +284,8 @@ def _mirrored(obs: np.ndarray) -> np.ndarray:
     return mirrored
 
 
-@pytest.mark.parametrize("encoder", ["goal-frame", "goal-bearing", "goal-bearing-fade", "goal-bearing-steady"])
+@pytest.mark.parametrize("encoder", ["goal-frame", "goal-bearing", "goal-bearing-fade", "goal-bearing-steady",
+                                     "goal-bearing-dropout-proof"])
 def test_a_symmetric_actor_steers_the_mirror_image_of_its_steering_in_a_mirrored_world(encoder, tmp_path):
     env = make_env("varied", reward="arrive")
     obs, _ = env.reset(seed=4)
