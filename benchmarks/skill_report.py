@@ -59,6 +59,8 @@ HELD_OUT = {
     "start heading up to 0.8 rad off": ("continuous-path", {"yaw_jitter": 0.8}),
     "1.4 m corridor, start up to 0.6 rad off, wall 1 m ahead, goal 0.4 m behind it": (
         "continuous-path", {"half_width": 0.7, "yaw_jitter": 0.6, "front_wall": 1.0, "goal_distance": 1.4}),
+    "wall 1.5 m ahead, goal 4 m behind it, 10% lidar dropout": (
+        "continuous-path", {"goal_distance": 4.0, "front_wall": 1.5, "lidar_dropout": 0.1}),
 }
 """Worlds outside the training distribution (``envs.world_distribution.VARIED``), and a goal behind a wall:
 there no episode can arrive, and the skill is not to crash (its collision rate is the measure)."""

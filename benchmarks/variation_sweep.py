@@ -12,10 +12,10 @@ It prints, per skill: the arrive rate over the variations where the goal can be 
 worst variation), the collision rate (mean, worst variation, and before a wall that blocks the goal),
 the median final distance and the thesis reward; then every variation where some skill failed
 (arrived in fewer than all episodes of a reachable one, or touched a wall). Writes
-``OUT/variation_sweep.{md,json}``.
+``OUT/NAME.{md,json}``.
 
     .venv/bin/python benchmarks/variation_sweep.py [--skills forward-to-goal@8 runs/skill/RUN ...]
-        [--variations 40] [--episodes 5] [--seed 0] [--jobs 2] [--out benchmarks/results]
+        [--variations 40] [--episodes 5] [--seed 0] [--jobs 2] [--out benchmarks/results] [--name variation_sweep]
 """
 
 from __future__ import annotations
@@ -135,6 +135,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the variations' draw (default 0)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
+    parser.add_argument("--name", default="variation_sweep", help="the files' name: OUT/NAME.{md,json}")
     args = parser.parse_args()
     if args.variations < 1 or args.episodes < 1:
         parser.error("--variations and --episodes must be >= 1")
@@ -152,7 +153,8 @@ def main() -> None:
     print(file=sys.stderr)
     failures = failure_rows(results, skills)
     command = ("`.venv/bin/python benchmarks/variation_sweep.py --skills " + " ".join(args.skills)
-               + f" --variations {args.variations} --episodes {args.episodes} --seed {args.seed}`")
+               + f" --variations {args.variations} --episodes {args.episodes} --seed {args.seed}"
+               + (f" --name {args.name}" if args.name != "variation_sweep" else "") + "`")
     text = "\n".join([
         "# Forward-to-goal in randomly drawn variations of the worlds", "",
         f"{args.variations} variations drawn from seed {args.seed}, {args.episodes} episodes of 400 steps per "
@@ -168,9 +170,9 @@ def main() -> None:
         markdown_table(["#", "World", "Variations", *skills], failures) if failures else "None.", "",
     ])
     args.out.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(args.out / "variation_sweep.json", {"seed": args.seed, "episodes": args.episodes,
+    atomic_write_json(args.out / f"{args.name}.json", {"seed": args.seed, "episodes": args.episodes,
                                                            "variations": drawn, "results": results})
-    atomic_write_text(args.out / "variation_sweep.md", text)
+    atomic_write_text(args.out / f"{args.name}.md", text)
     print(text)
 
 
