@@ -90,10 +90,13 @@ def run_skill(run_dir: str | None, actor_path: Path | None = None) -> Skill:
                  spec.initiation, spec.success, goal_feature=goal_feature_kind(spec, config))
 
 
-def measure(skill: Skill, world: str, variations: dict, episodes: int):
-    """``skill``'s transfer row in ``world`` with ``variations``: ``episodes`` of 400 steps, guard off, one thread."""
+def measure(skill: Skill, world: str, variations: dict, episodes: int, seed: int = 0):
+    """``skill``'s transfer row in ``world`` with ``variations``: ``episodes`` of 400 steps, guard off, one thread.
+
+    Episode k is reset with seed ``seed`` + k.
+    """
     torch.set_num_threads(1)
-    return evaluate([skill], TransferConfig((world,), episodes, 0, 400, False, 0, variations)).rows[0]
+    return evaluate([skill], TransferConfig((world,), episodes, seed, 400, False, 0, variations)).rows[0]
 
 
 def evaluate_one(job: tuple[str | None, str, str, dict, int]) -> dict:

@@ -26,10 +26,9 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-from skill_report import run_skill
+from skill_report import measure, run_skill
 
 from composer.skill import load_skill, parse_skill_ref
-from composer.transfer import TransferConfig, evaluate
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.tables import markdown_table
 
@@ -72,12 +71,8 @@ def skill_for(ref: str):
 
 
 def measure_one(job: tuple[str, int, str, dict, int]) -> dict:
-    import torch
-
-    torch.set_num_threads(1)
     ref, index, world, variations, episodes = job
-    config = TransferConfig((world,), episodes, 100_000 + 1000 * index, 400, False, 0, variations)
-    row = evaluate([skill_for(ref)], config).rows[0]
+    row = measure(skill_for(ref), world, variations, episodes, seed=100_000 + 1000 * index)
     return {"skill": ref, "variation": index, "world": world, "variations": variations,
             "blocked": blocked(variations), "arrive_rate": row.arrive_rate,
             "pass_through_rate": row.pass_through_rate, "collision_rate": row.collision_rate,

@@ -36,7 +36,7 @@ changes sign (``action_mirror``).
 ``goal-bearing-dropout-proof`` (``DropoutProofEncoder``) is ``goal-bearing-fade`` with each ray the nearest hit of
 itself and its neighbours, so that a ray dropping out does not read as open space.
 
-Only multiplications, additions, minima and a square root: the exported ONNX graph stays simple.
+Only multiplications, additions, a max-pool and a square root: the exported ONNX graph stays simple.
 """
 
 from __future__ import annotations
@@ -147,12 +147,9 @@ class DropoutProofEncoder(GoalBearingFadeEncoder):
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         """Features ``(batch, 108)`` for observations ``(batch, 414)``: the rays min-filtered."""
         features = super().forward(obs)
-        rays = features[:, 8:]
-        padded = torch.nn.functional.pad(rays, (self.window, self.window), value=1.0)
-        nearest = rays
-        for shift in range(2 * self.window + 1):
-            nearest = torch.minimum(nearest, padded[:, shift:shift + NUM_RAYS])
-        return torch.cat([features[:, :8], nearest], dim=1)
+        farthest_of_negated = nn.functional.max_pool1d(
+            -features[:, None, 8:], 2 * self.window + 1, stride=1, padding=self.window)  # pads with -inf
+        return torch.cat([features[:, :8], -farthest_of_negated[:, 0]], dim=1)
 
 
 class SteadyGoalBearingEncoder(GoalBearingEncoder):

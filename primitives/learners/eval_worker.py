@@ -19,7 +19,7 @@ from typing import Any
 import torch
 
 from primitives.learners.config import RunConfig
-from primitives.learners.evaluation import Evaluation, evaluate
+from primitives.learners.evaluation import Evaluation, evaluate_traced
 from primitives.learners.networks import Actor
 
 
@@ -27,7 +27,6 @@ def _serve(conn, config: dict[str, Any], seeds: list[int]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and closes the pipe
     import primitives  # noqa: F401  (registers the primitives in this fresh interpreter)
     from primitives.learners.env_worker import make_run_env
-    from primitives.runs.evaluation_trace import EvaluationTracer
 
     torch.set_num_threads(1)
     env = make_run_env(RunConfig.from_dict(config))
@@ -39,10 +38,7 @@ def _serve(conn, config: dict[str, Any], seeds: list[int]) -> None:
             _, step, actor_bytes, trace_path = message
             try:
                 actor = torch.load(io.BytesIO(actor_bytes), weights_only=False)
-                tracer = EvaluationTracer() if trace_path is not None else None
-                result = evaluate(actor, env, seeds, step, tracer)
-                if tracer is not None:
-                    tracer.finish(step).save(Path(trace_path))
+                result = evaluate_traced(actor, env, seeds, step, trace_path)
                 conn.send(("done", result.to_dict()))
             except Exception:  # the parent raises it, with the child's traceback
                 conn.send(("error", f"evaluation at step {step} failed in the evaluation worker:\n"

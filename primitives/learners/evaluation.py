@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -108,6 +109,16 @@ def finish_radius(env) -> float:
     tolerance = getattr(getattr(unwrapped, "objective", None), "finish_tolerance", None)
     return float(tolerance if tolerance is not None else getattr(unwrapped, "goal_radius", 0.5))
 
+
+
+def evaluate_traced(actor: Actor, env: gym.Env, seeds: list[int], step: int,
+                    trace_path: Path | None = None) -> Evaluation:
+    """``evaluate``, and with ``trace_path`` the episodes' trace saved there for the training recording."""
+    tracer = EvaluationTracer() if trace_path is not None else None
+    result = evaluate(actor, env, seeds, step, tracer)
+    if tracer is not None:
+        tracer.finish(step).save(Path(trace_path))
+    return result
 
 def record_evaluation(result: Evaluation, actor: Actor, layout, metrics, best: dict | None,
                       keep_actor: bool = False) -> dict | None:

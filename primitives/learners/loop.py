@@ -62,12 +62,11 @@ from primitives.learners.checkpoint import (
 from primitives.learners.config import RunConfig
 from primitives.learners.env_worker import LocalEnv, SubprocessEnv, make_run_env
 from primitives.learners.eval_worker import EvaluationWorker
-from primitives.learners.evaluation import Evaluation, evaluate, record_average, record_evaluation
+from primitives.learners.evaluation import Evaluation, evaluate, evaluate_traced, record_average, record_evaluation
 from primitives.learners.networks import Actor
 from primitives.learners.noise import CorrelatedGaussianNoise
 from primitives.learners.resolve import build_algorithm
 from primitives.registry import get_spec
-from primitives.runs.evaluation_trace import EvaluationTracer
 from primitives.runs.layout import RunLayout
 from primitives.runs.lifecycle import RunLock, claim_new_run, claim_run, finish_report, lifecycle
 from primitives.runs.metrics import MetricsLog
@@ -342,10 +341,7 @@ class OffPolicyTrainer:
         if self.evaluator is not None:
             self.evaluator.submit(copy.deepcopy(self.algorithm.actor), self.step, trace)
             return
-        tracer = EvaluationTracer() if trace is not None else None
-        result = evaluate(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step, tracer)
-        if tracer is not None:
-            tracer.finish(self.step).save(trace)
+        result = evaluate_traced(self.algorithm.actor, self.eval_env, self.eval_seeds, self.step, trace)
         self._record(result, self.algorithm.actor)
 
     def _record_finished_evaluations(self, wait: bool = False) -> None:

@@ -40,13 +40,12 @@ from tqdm import tqdm
 
 import primitives
 from primitives.atomic import atomic_write_json
-from primitives.learners.evaluation import evaluate, record_evaluation
+from primitives.learners.evaluation import evaluate_traced, record_evaluation
 from primitives.learners.ppo.iterations import IterationLog
 from primitives.learners.ppo.model import ActorMeanModel, to_actor
 from primitives.learners.ppo.run_config import PPORunConfig
 from primitives.learners.ppo.vec_env import FinishedEpisode, WorldFactory, make_world_vec_env
 from primitives.runs.checksum import read_verified, remove_checksummed, write_checksummed
-from primitives.runs.evaluation_trace import EvaluationTracer
 from primitives.runs.layout import RunLayout
 from primitives.runs.lifecycle import RunLock, claim_new_run, claim_run, finish_report, lifecycle
 from primitives.runs.metrics import MetricsLog, read_metrics
@@ -246,10 +245,8 @@ class PPOTrainer:
 
     def _evaluate(self) -> None:
         actor = to_actor(self.runner.alg.get_policy())
-        tracer = EvaluationTracer() if self.trace_evaluations else None
-        result = evaluate(actor, self.eval_env, self.eval_seeds, self.step, tracer)
-        if tracer is not None:
-            tracer.finish(self.step).save(self.layout.evaluation_trace(self.step))
+        trace = self.layout.evaluation_trace(self.step) if self.trace_evaluations else None
+        result = evaluate_traced(actor, self.eval_env, self.eval_seeds, self.step, trace)
         self.best = record_evaluation(result, actor, self.layout, self.metrics, self.best)
         self.metrics.flush()
         self.last_eval_step = self.step
