@@ -5,8 +5,9 @@ variations (``composer.variations``) from its own seed, each a world (training, 
 boundary-free) with every knob a user may turn drawn at once: the goal 1-12 m ahead, the start up to
 0.8 rad off, the corridor 1.1-6 m wide or open, a front wall absent, past the goal or before it (then
 no episode can arrive and the skill is to stop), wheel grip 0.45-1.5x, lidar noise up to 5 cm and
-dropout up to 10%. Each skill (export refs such as ``forward-to-goal@8``, run directories, and the
-scripted controller as the reference) runs ``--episodes`` episodes of 400 steps in each, guard off.
+dropout up to 10% (``--ranges user``; ``--ranges beyond`` draws past every training range, ``RANGES``).
+Each skill (export refs such as ``forward-to-goal@8``, run directories, and the scripted controller
+as the reference) runs ``--episodes`` episodes of 400 steps in each, guard off.
 
 It prints, per skill: the arrive rate over the variations where the goal can be reached (mean and
 worst variation), the collision rate (mean, worst variation, and before a wall that blocks the goal),
@@ -15,7 +16,8 @@ the median final distance and the thesis reward; then every variation where some
 ``OUT/NAME.{md,json}``.
 
     .venv/bin/python benchmarks/variation_sweep.py [--skills forward-to-goal@8 runs/skill/RUN ...]
-        [--variations 40] [--episodes 5] [--seed 0] [--jobs 2] [--out benchmarks/results] [--name variation_sweep]
+        [--variations 40] [--episodes 5] [--seed 0] [--ranges user|beyond] [--jobs 2]
+        [--out benchmarks/results] [--name variation_sweep]
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from __future__ import annotations
 import argparse
 import sys
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -36,16 +39,42 @@ REFERENCE = "forward-to-goal@scripted"
 WORLDS = ("training", "continuous-path", "boundary-free")
 
 
-def draw_variation(rng: np.random.Generator) -> tuple[str, dict]:
+@dataclass(frozen=True)
+class SweepRanges:
+    """How far each knob is drawn: the lower end is fixed, the draw is uniform up to the value."""
+
+    goal: float = 12.0
+    """farthest goal (m); the nearest is 1 m"""
+    grip: tuple[float, float] = (0.45, 1.5)
+    """wheel grip multiplier"""
+    noise: float = 0.05
+    """lidar noise std (m)"""
+    dropout: float = 0.1
+    """lidar dropout probability"""
+    half_width: tuple[float, float] = (0.55, 3.0)
+    """corridor half width (m)"""
+
+
+RANGES = {
+    "user": SweepRanges(),
+    "beyond": SweepRanges(goal=15.0, grip=(0.3, 2.0), noise=0.08, dropout=0.2, half_width=(0.45, 4.0)),
+}
+"""``user``: where a user is likely to turn the knobs; ``beyond``: past even ``varied-blocked-wide``'s training
+ranges (goals to 15 m, grip 0.3-2x, 8 cm noise, 20% dropout, corridors 0.9-8 m)."""
+
+
+def draw_variation(rng: np.random.Generator, ranges: SweepRanges = RANGES["user"]) -> tuple[str, dict]:
     """One world and its variations, drawn from ``rng`` (always the same draws, in the same order)."""
     u = rng.uniform(size=10).tolist()
     world = WORLDS[int(u[0] * len(WORLDS))]
-    goal = round(1.0 + 11.0 * u[1], 2)
+    goal = round(1.0 + (ranges.goal - 1.0) * u[1], 2)
+    low, high = ranges.grip
     variations = {"goal_distance": goal, "yaw_jitter": round(0.8 * u[2], 2),
-                  "wheel_friction": round(0.45 + 1.05 * u[3], 2), "lidar_noise_std": round(0.05 * u[4], 3),
-                  "lidar_dropout": round(0.1 * u[5], 3)}
+                  "wheel_friction": round(low + (high - low) * u[3], 2),
+                  "lidar_noise_std": round(ranges.noise * u[4], 3), "lidar_dropout": round(ranges.dropout * u[5], 3)}
     if u[6] < 0.8:  # a corridor (boundary-free gets one too); else open ground
-        variations.update(side_walls=True, half_width=round(0.55 + 2.45 * u[7], 2))
+        low, high = ranges.half_width
+        variations.update(side_walls=True, half_width=round(low + (high - low) * u[7], 2))
     else:
         variations.update(side_walls=False)
     if u[8] < 1 / 3 or goal < 1.5:
@@ -128,6 +157,8 @@ def main() -> None:
     parser.add_argument("--variations", type=int, default=40, help="variations drawn (default 40)")
     parser.add_argument("--episodes", type=int, default=5, help="episodes per variation and skill (default 5)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the variations' draw (default 0)")
+    parser.add_argument("--ranges", choices=sorted(RANGES), default="user",
+                        help="how far the knobs are drawn (default user; beyond: past the widest training ranges)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
     parser.add_argument("--name", default="variation_sweep", help="the files' name: OUT/NAME.{md,json}")
@@ -138,7 +169,7 @@ def main() -> None:
     for ref in skills:
         skill_for(ref)  # a bad ref fails here, before anything runs
     rng = np.random.default_rng(args.seed)
-    drawn = [draw_variation(rng) for _ in range(args.variations)]
+    drawn = [draw_variation(rng, RANGES[args.ranges]) for _ in range(args.variations)]
     jobs = [(ref, i, world, variations, args.episodes) for i, (world, variations) in enumerate(drawn) for ref in skills]
     results = []
     with ProcessPoolExecutor(args.jobs) as pool:
@@ -149,11 +180,13 @@ def main() -> None:
     failures = failure_rows(results, skills)
     command = ("`.venv/bin/python benchmarks/variation_sweep.py --skills " + " ".join(args.skills)
                + f" --variations {args.variations} --episodes {args.episodes} --seed {args.seed}"
+               + (f" --ranges {args.ranges}" if args.ranges != "user" else "")
                + (f" --name {args.name}" if args.name != "variation_sweep" else "") + "`")
     text = "\n".join([
         "# Forward-to-goal in randomly drawn variations of the worlds", "",
         f"{args.variations} variations drawn from seed {args.seed}, {args.episodes} episodes of 400 steps per "
-        f"variation and skill, guard off. Made by {command}.", "",
+        f"variation and skill, guard off. Knob ranges ({args.ranges}): {asdict(RANGES[args.ranges])}. "
+        f"Made by {command}.", "",
         "Variations: reachable + blocked (a front wall before the goal). Arrive: mean over the reachable "
         "variations (worst variation). Collisions: mean over all variations (worst variation). Final distance: "
         "median over the reachable variations' medians (m). Thesis reward: equations 1-5, mean over the "
@@ -165,8 +198,9 @@ def main() -> None:
         markdown_table(["#", "World", "Variations", *skills], failures) if failures else "None.", "",
     ])
     args.out.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(args.out / f"{args.name}.json", {"seed": args.seed, "episodes": args.episodes,
-                                                           "variations": drawn, "results": results})
+    atomic_write_json(args.out / f"{args.name}.json", {
+        "seed": args.seed, "episodes": args.episodes, "ranges": asdict(RANGES[args.ranges]), "variations": drawn,
+        "results": results})
     atomic_write_text(args.out / f"{args.name}.md", text)
     print(text)
 

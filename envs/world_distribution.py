@@ -292,6 +292,14 @@ BLOCKED_CLOSE = replace(
     "0.8 rad off: the skill is to stop before the wall and stay there, however near the goal behind it.",
 )
 
+VARIED_BLOCKED_WIDE = replace(
+    VARIED_BLOCKED_35, name="varied-blocked-wide", goal_distance=(1.0, 12.0), half_width=(0.55, 3.0),
+    yaw_jitter=0.8, lidar_noise_std=(0.0, 0.06), lidar_dropout=(0.0, 0.15), wheel_friction=(0.4, 1.6),
+    description="Corridors 1.1-6 m wide or no walls, a goal 1-12 m ahead, the start up to 0.8 rad off, front wall "
+    "near, far, absent or (35%) between the start and the goal, lidar noise up to 6 cm and dropout up to 15%, "
+    "wheel grip 0.4-1.6x: every knob of ``varied-blocked-35`` widened past where a user is likely to turn it.",
+)
+
 VARIED_BLOCKED_CLOSE = MixedDistribution(
     name="varied-blocked-close", parts=((VARIED_BLOCKED_35, 0.85), (BLOCKED_CLOSE, 0.15)),
     description=VARIED_BLOCKED_35.description + " In another 15%, a narrow corridor, a heading up to 0.8 rad off "
@@ -300,7 +308,7 @@ VARIED_BLOCKED_CLOSE = MixedDistribution(
 
 WORLD_DISTRIBUTIONS: dict[str, WorldDistribution | MixedDistribution] = {
     d.name: d for d in (VARIED, VARIED_BLOCKED, VARIED_BLOCKED_35, VARIED_BLOCKED_CONE, BLOCKED_CLOSE,
-                         VARIED_BLOCKED_CLOSE)
+                         VARIED_BLOCKED_CLOSE, VARIED_BLOCKED_WIDE)
 }
 """Every world distribution by name (primitives add theirs with ``register_world_distribution``)."""
 

@@ -35,3 +35,17 @@ def test_the_scripted_controller_arrives_in_a_drawn_variation_and_only_failures_
     assert failures[0][-2:] == ["100% / 0%", "0% / 100%"]
     summary = summary_rows(results, [REFERENCE, "other"])
     assert summary[1][2] == "50.0% (0%)" and summary[1][3] == "50.0% (100%)"
+
+
+def test_the_beyond_ranges_draw_past_the_user_ranges_from_the_same_stream():
+    from variation_sweep import RANGES
+
+    assert draw_variation(np.random.default_rng(3)) == draw_variation(np.random.default_rng(3), RANGES["user"])
+    rng_user, rng_beyond = np.random.default_rng(0), np.random.default_rng(0)
+    pairs = [(draw_variation(rng_user), draw_variation(rng_beyond, RANGES["beyond"])) for _ in range(200)]
+    for (world_u, _), (world_b, beyond) in pairs:
+        check_variations(beyond)
+        assert world_u == world_b
+    beyond = [b for _, (_, b) in pairs]
+    assert max(b["goal_distance"] for b in beyond) > 12.0 and max(b["lidar_dropout"] for b in beyond) > 0.1
+    assert min(b["wheel_friction"] for b in beyond) < 0.45 and max(b["lidar_noise_std"] for b in beyond) > 0.05

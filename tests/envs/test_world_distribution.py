@@ -155,3 +155,30 @@ def test_the_cone_distribution_starts_as_far_off_as_forward_to_goals_initiation_
 
     assert max(offsets(VARIED_BLOCKED_35)) < 0.46
     assert 0.75 < max(offsets(VARIED_BLOCKED_CONE)) <= GOAL_CONE
+
+
+def test_the_wide_distribution_reaches_every_knob_the_user_variation_sweep_draws():
+    import sys
+    from pathlib import Path
+
+    from envs.world_distribution import VARIED_BLOCKED_35, VARIED_BLOCKED_WIDE
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    from variation_sweep import RANGES
+
+    user, beyond = RANGES["user"], RANGES["beyond"]
+    wide, narrow = VARIED_BLOCKED_WIDE, VARIED_BLOCKED_35
+    assert wide.goal_distance[1] >= user.goal > narrow.goal_distance[1]
+    assert wide.wheel_friction[0] <= user.grip[0] < narrow.wheel_friction[0]
+    assert wide.wheel_friction[1] >= user.grip[1] > narrow.wheel_friction[1]
+    assert wide.lidar_noise_std[1] >= user.noise > narrow.lidar_noise_std[1]
+    assert wide.lidar_dropout[1] >= user.dropout > narrow.lidar_dropout[1]
+    assert wide.half_width[0] <= user.half_width[0] and wide.half_width[1] >= user.half_width[1]
+    # the beyond sweep draws past the wide distribution in every knob it stretches
+    assert beyond.goal > wide.goal_distance[1] and beyond.dropout > wide.lidar_dropout[1]
+    assert beyond.noise > wide.lidar_noise_std[1] and beyond.half_width[1] > wide.half_width[1]
+    assert beyond.grip[0] < wide.wheel_friction[0] and beyond.grip[1] > wide.wheel_friction[1]
+    rng = np.random.default_rng(0)
+    layouts = [wide.sample(rng) for _ in range(400)]
+    assert max(lay.lidar_dropout for lay in layouts) > 0.14 and max(lay.goal[1] for lay in layouts) > 11.5
+    assert any(lay.front_wall is not None and lay.front_wall < lay.goal[1] for lay in layouts)
