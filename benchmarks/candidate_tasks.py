@@ -32,6 +32,14 @@ from primitives.tables import markdown_table
 SHIPPED = "forward-to-goal"
 
 
+def _where(steps) -> str:
+    """The first step that did not finish: its name, outcome and distance to its goal when it ended."""
+    step = next((s for s in steps if s.outcome != "finished"), None)
+    if step is None:
+        return "collided"
+    return f"{step.name} {step.outcome} {step.final_distance:.2f} m from its goal"
+
+
 def run_task(job: tuple[str, str, int]) -> dict:
     """``(candidate, task, episodes)``: the task composed with the candidate as its forward-to-goal."""
     import torch
@@ -44,8 +52,7 @@ def run_task(job: tuple[str, str, int]) -> dict:
                         else load_skill(primitive, version))
     with TaskRunner(task, skills) as runner:
         results = runner.run(episodes, seed=0)
-    failed = [f"{i}: {next((s.name for s in r.steps if s.outcome != 'finished'), 'collided')}"
-              for i, r in enumerate(results) if not r.success or r.collided]
+    failed = [f"{i}: {_where(r.steps)}" for i, r in enumerate(results) if not r.success or r.collided]
     return {"candidate": candidate, "task": name, "episodes": episodes,
             "success_rate": float(np.mean([r.success and not r.collided for r in results])),
             "collision_rate": float(np.mean([r.collided for r in results])),
@@ -77,10 +84,13 @@ def main(argv: list[str] | None = None) -> None:
     table = [[c, *(f"{100 * by[c, t]['success_rate']:.0f}% / {100 * by[c, t]['collision_rate']:.0f}% / "
                    f"{by[c, t]['mean_steps']:.0f}" for t in args.tasks),
               "; ".join(f"{t} {f}" for t in args.tasks for f in by[c, t]["failed"]) or "-"] for c in candidates]
+    given = argv if argv is not None else sys.argv[1:]
+    command = "`.venv/bin/python benchmarks/candidate_tasks.py " + " ".join(given) + "`"
     text = "\n".join([
         "# Forward-to-goal candidates in the compound tasks", "",
         f"{args.episodes} episodes per task (seed k for episode k); each cell: success / collisions / mean steps; "
-        f"failed: episode and the step where it stopped. `{SHIPPED}` is the newest shipped export.", "",
+        f"failed: episode and the step where it stopped. `{SHIPPED}` is the newest shipped export. Made by {command}.",
+        "",
         markdown_table(["Candidate", *args.tasks, "Failed"], table), "",
     ])
     args.out.mkdir(parents=True, exist_ok=True)

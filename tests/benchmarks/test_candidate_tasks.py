@@ -1,7 +1,9 @@
 """The candidate check: a forward-to-goal in every forward-to-goal step of a compound task, the rest shipped."""
 
+from types import SimpleNamespace
+
 import pytest
-from candidate_tasks import main, run_task
+from candidate_tasks import _where, main, run_task
 
 
 def test_the_scripted_controller_as_candidate_finishes_a_task_and_its_table_names_the_candidates(tmp_path, capsys):
@@ -18,3 +20,10 @@ def test_a_bad_candidate_is_refused_before_anything_runs(tmp_path):
     with pytest.raises((ValueError, LookupError, FileNotFoundError)):
         main(["forward-to-goal@999", "--tasks", "l-corridor", "--out", str(tmp_path)])
     assert not (tmp_path / "candidate_tasks.md").exists()
+
+
+def test_a_failed_episode_names_the_step_that_did_not_finish_and_how_far_it_was():
+    done = SimpleNamespace(name="approach", outcome="finished", final_distance=0.01)
+    short = SimpleNamespace(name="to-the-end", outcome="timeout", final_distance=1.123)
+    assert _where([done, short]) == "to-the-end timeout 1.12 m from its goal"
+    assert _where([done]) == "collided"
