@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 from compound_tasks import TASKS
+from tqdm import tqdm
 from variation_sweep import skill_for
 
 from composer import TaskRunner, load_task
@@ -46,7 +47,7 @@ def run_task(job: tuple[str, str, int]) -> dict:
 
     torch.set_num_threads(1)
     candidate, name, episodes = job
-    mine = load_skill(SHIPPED, None) if candidate == SHIPPED else skill_for(candidate)
+    mine = skill_for(candidate)
     task = load_task(name)
     skills = skills_for(task, loader=lambda primitive, version: mine if primitive == SHIPPED
                         else load_skill(primitive, version))
@@ -71,15 +72,11 @@ def main(argv: list[str] | None = None) -> None:
     if args.episodes < 1:
         parser.error("--episodes must be >= 1")
     candidates = list(dict.fromkeys([*args.candidates, SHIPPED]))
-    for ref in candidates[:-1]:
+    for ref in candidates:
         skill_for(ref)  # a bad candidate fails here, before anything runs
     jobs = [(c, task, args.episodes) for c in candidates for task in args.tasks]
-    rows = []
     with ProcessPoolExecutor(args.jobs) as pool:
-        for row in pool.map(run_task, jobs):
-            rows.append(row)
-            print(f"\r{len(rows)}/{len(jobs)} tasks run", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
+        rows = list(tqdm(pool.map(run_task, jobs), total=len(jobs), unit="task", file=sys.stderr))
     by = {(r["candidate"], r["task"]): r for r in rows}
     table = [[c, *(f"{100 * by[c, t]['success_rate']:.0f}% / {100 * by[c, t]['collision_rate']:.0f}% / "
                    f"{by[c, t]['mean_steps']:.0f}" for t in args.tasks),

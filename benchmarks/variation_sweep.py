@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 from skill_report import measure, run_skill
+from tqdm import tqdm
 
 from composer.skill import load_skill, parse_skill_ref
 from primitives.atomic import atomic_write_json, atomic_write_text
@@ -171,12 +172,8 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     drawn = [draw_variation(rng, RANGES[args.ranges]) for _ in range(args.variations)]
     jobs = [(ref, i, world, variations, args.episodes) for i, (world, variations) in enumerate(drawn) for ref in skills]
-    results = []
     with ProcessPoolExecutor(args.jobs) as pool:
-        for result in pool.map(measure_one, jobs):
-            results.append(result)
-            print(f"\r{len(results)}/{len(jobs)} measured", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
+        results = list(tqdm(pool.map(measure_one, jobs), total=len(jobs), unit="measurement", file=sys.stderr))
     failures = failure_rows(results, skills)
     command = ("`.venv/bin/python benchmarks/variation_sweep.py --skills " + " ".join(args.skills)
                + f" --variations {args.variations} --episodes {args.episodes} --seed {args.seed}"
