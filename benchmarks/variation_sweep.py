@@ -7,7 +7,10 @@ boundary-free) with every knob a user may turn drawn at once: the goal 1-12 m ah
 no episode can arrive and the skill is to stop), wheel grip 0.45-1.5x, lidar noise up to 5 cm and
 dropout up to 10% (``--ranges user``; ``--ranges beyond`` draws past every training range, ``RANGES``).
 Each skill (export refs such as ``forward-to-goal@8``, run directories, and the scripted controller
-as the reference) runs ``--episodes`` episodes of 400 steps in each, guard off.
+as the reference) runs ``--episodes`` episodes of 400 steps in each, guard off. A ref ending in
+``+SHIELD`` (``forward-to-goal@8+front-clearance``) runs its actions through that registered action
+shield (``primitives.learners.shields``) at deployment only: what a shield does for an actor trained
+without one.
 
 It prints, per skill: the arrive rate over the variations where the goal can be reached (mean and
 worst variation), the collision rate (mean, worst variation, and before a wall that blocks the goal),
@@ -25,15 +28,18 @@ from __future__ import annotations
 import argparse
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
+import torch
 from skill_report import measure, run_skill
 from tqdm import tqdm
 
-from composer.skill import load_skill, parse_skill_ref
+from composer.skill import Skill, load_skill, parse_skill_ref
+from envs import OBS_SIZE
 from primitives.atomic import atomic_write_json, atomic_write_text
+from primitives.learners.shields import build_shield
 from primitives.tables import markdown_table
 
 REFERENCE = "forward-to-goal@scripted"
@@ -93,11 +99,29 @@ def blocked(variations: dict) -> bool:
     return isinstance(front, float) and front < variations["goal_distance"]
 
 
-def skill_for(ref: str):
-    """An export ref (``forward-to-goal@8``, ``...@scripted``) or a training run directory, as a ``Skill``."""
-    if Path(ref).is_dir():
-        return run_skill(ref)
-    return load_skill(*parse_skill_ref(ref))
+def skill_for(ref: str) -> Skill:
+    """An export ref (``forward-to-goal@8``, ``...@scripted``) or a training run directory, as a ``Skill``.
+
+    ``REF+SHIELD``: that skill with its actions through the action shield ``SHIELD`` (``ShieldedPolicy``).
+    """
+    base, _, shield = ref.partition("+")
+    skill = run_skill(base) if Path(base).is_dir() else load_skill(*parse_skill_ref(base))
+    if not shield:
+        return skill
+    return replace(skill, policy=ShieldedPolicy(skill.policy, shield), version=f"{skill.version}+{shield}")
+
+
+class ShieldedPolicy:
+    """``policy``'s action for one observation ``(414,)``, through the registered action shield ``shield``."""
+
+    def __init__(self, policy, shield: str) -> None:
+        self.policy, self.shield = policy, build_shield(shield, OBS_SIZE)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """The shielded action ``(2,)``."""
+        action = np.asarray(self.policy.act(obs), dtype=np.float32).reshape(1, -1)
+        with torch.no_grad():
+            return self.shield(torch.from_numpy(np.asarray(obs, np.float32)[None]), torch.from_numpy(action))[0].numpy()
 
 
 def measure_one(job: tuple[str, int, str, dict, int]) -> dict:

@@ -9,8 +9,10 @@ from primitives.forward_to_goal.features import (
     SteadyGoalBearingEncoder,
 )
 from primitives.forward_to_goal.objective import ForwardToGoalObjective
+from primitives.forward_to_goal.shield import FrontClearanceShield
 from primitives.forward_to_goal.spec import SPEC
 from primitives.learners.encoders import register_encoder
+from primitives.learners.shields import register_shield
 
 register_gym_ids()
 register_encoder("goal-frame", GoalFrameEncoder)
@@ -18,6 +20,7 @@ register_encoder("goal-bearing", GoalBearingEncoder)
 register_encoder("goal-bearing-fade", GoalBearingFadeEncoder)
 register_encoder("goal-bearing-steady", SteadyGoalBearingEncoder)
 register_encoder("goal-bearing-dropout-proof", DropoutProofEncoder)
+register_shield("front-clearance", FrontClearanceShield)
 
 __all__ = [
     "GYM_IDS",
@@ -25,6 +28,7 @@ __all__ = [
     "SPEC",
     "DropoutProofEncoder",
     "ForwardToGoalObjective",
+    "FrontClearanceShield",
     "GoalBearingEncoder",
     "GoalBearingFadeEncoder",
     "GoalFrameEncoder",

@@ -52,10 +52,21 @@ TUNED_TD3 = THESIS_TD3.replace(
     normalize_obs=True,
     encoder="goal-bearing-fade",
     symmetric_actor=True,
+    shield="front-clearance",
+    select_by="arrive",
     critic_layer_norm=True,
     hidden_dims=(64, 64),
 )
 """Our TD3, trained on ``TUNED_SETUP`` for 100k env steps:
+
+- the ``front-clearance`` action shield after the actor's layers (``primitives.forward_to_goal.shield``): the
+  throttle capped by the clearance the lidar sees in the car's path, to zero 0.45 m before a wall, part of the
+  actor, its training and its export. Trained without it, every recipe hit a wall before its goal in some
+  drawn variations (6-75% of the blocked episodes of ``benchmarks/variation_sweep.py``), and the actors that
+  learnt to stop before walls also stopped for walls beside their path (``benchmarks/candidate_tasks.py``);
+- the run's actor is the evaluated one that arrived most often less its collisions, then the highest mean
+  reward (``select_by`` arrive): by mean reward alone, runs kept actors that had lost a short goal or a stop
+  their earlier actors had (``benchmarks/checkpoint_spread.py``);
 
 - a 10k-step warm-up driven by the scripted controller plus the exploration noise, whose
   transitions stay in the replay buffer as prior data: half of every batch is drawn from them
@@ -89,16 +100,20 @@ TUNED_PPO = PPO_PRESETS["tuned"].replace(
 critic on the 414 values, and 400k env steps (an on-policy learner sees each step once)."""
 
 TUNED_SETUP = TrainingSetup(
-    "varied-blocked-35",
-    {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1, "stop_clearance": 0.7, "collision_penalty": 5.0},
+    "varied-blocked-wide",
+    {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1, "stop_clearance": 0.45,
+     "wall_approach_time": 0.5, "collision_penalty": 5.0},
 )
-"""The tuned presets train on the ``varied-blocked-35`` world distribution (goals 1-10 m, walls near, far
-or absent, lidar noise and dropout, wheel grip; in 35% of the episodes a wall stands between the start and
-the goal) with ``ArriveObjective``, its control cost, a yaw-rate term that is -1 from 0.2 rad/s
-(``yaw_rate_scale`` 0.1: the thesis's equation 4 charges any turning over 0.09 rad/s), a speed target
-that stops 0.7 m before a wall ahead (``stop_clearance``) and a crash charge of 5 (``collision_penalty``: -1 on
-the thesis scale on the step of a collision, which equation 1 alone charges 0.4); the thesis presets keep the
-training world and equations 1-5."""
+"""The tuned presets train on the ``varied-blocked-wide`` world distribution (goals 1-12 m, corridors 1.1-6 m
+wide or no walls, walls near, far or absent, the start up to 0.8 rad off, lidar noise to 6 cm and dropout to
+15%, wheel grip 0.4-1.6x; in 35% of the episodes a wall stands between the start and the goal) with
+``ArriveObjective``, its control cost, a yaw-rate term that is -1 from 0.2 rad/s (``yaw_rate_scale`` 0.1: the
+thesis's equation 4 charges any turning over 0.09 rad/s), a speed target that stops 0.45 m before a wall ahead
+with a time constant of 0.5 s (``stop_clearance``, ``wall_approach_time``: the shield's own cap, so the reward
+asks of the actor no stop the shield does not make) and a crash charge of 5 (``collision_penalty``: -1 on the
+thesis scale on the step of a collision, which equation 1 alone charges 0.4); the thesis presets keep the
+training world and equations 1-5. The tuned PPO rows of the reports were trained on the setup before
+(``varied-blocked-35``, ``stop_clearance`` 0.7 with the 0.6 s approach time; PPO has no shield)."""
 
 PRESETS = {
     "thesis": {"td3": THESIS_TD3, "ddpg": THESIS_DDPG, "ppo": PPO_PRESETS["thesis"]},

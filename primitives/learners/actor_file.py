@@ -24,6 +24,7 @@ def save_actor(actor: Actor, path: str | Path) -> None:
             "normalize_obs": actor.normalize_obs,
             "encoder": actor.encoder_name,
             "symmetric": actor.symmetric,
+            "shield": actor.shield_name,
             "state_dict": actor.state_dict(),
         },
     )
@@ -37,7 +38,8 @@ def load_actor(path: str | Path) -> Actor:
     try:
         blob = torch.load(path, map_location="cpu", weights_only=True)
         actor = Actor(blob["obs_dim"], blob["action_dim"], tuple(blob["hidden_dims"]), blob["normalize_obs"],
-                      blob.get("encoder", "identity"), bool(blob.get("symmetric", False)))
+                      blob.get("encoder", "identity"), bool(blob.get("symmetric", False)),
+                      blob.get("shield", "none"))
         actor.load_state_dict(blob["state_dict"])
     except Exception as error:  # torch raises many types for a damaged file
         raise ValueError(f"actor file {path} is corrupt or not an actor saved by save_actor: {error}") from error

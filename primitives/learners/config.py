@@ -14,6 +14,8 @@ MATMUL_DTYPES = ("float32", "bfloat16")
 """Precisions the updates' matrix products may run in."""
 WARMUPS = ("random", "scripted")
 """Warm-up policies: uniform random actions, or the primitive's scripted baseline with exploration noise."""
+SELECTIONS = ("reward", "arrive")
+"""Rules that pick a run's actor among its evaluated ones (``primitives.learners.evaluation.is_better``)."""
 
 
 @dataclass(frozen=True)
@@ -28,7 +30,7 @@ class LearnerConfig(Hyperparameters):
         "warmup": "random", "prior_fraction": 0.0, "critic_layer_norm": False, "encoder": "identity",
         "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
         "symmetric_actor": False, "prior_bc_weight": 0.0, "num_envs": 1, "updates_per_step": 1.0, "init_from": "",
-        "keep_evaluated_actors": False, "average_actors_over": 0.0,
+        "keep_evaluated_actors": False, "average_actors_over": 0.0, "shield": "none", "select_by": "reward",
     }
 
     seed: int = hyperparameter(0, "seed of every random stream: networks, exploration, replay sampling, the env (SEED)")
@@ -74,6 +76,10 @@ class LearnerConfig(Hyperparameters):
         False, "left-right symmetric actor: steering mirrored with the world, exactly 0 on the axis (needs an "
         "encoder that defines its mirror)"
     )
+    shield: str = hyperparameter(
+        "none", "fixed action shield after the actor's layers (primitives.learners.shields), part of the export: "
+        "the env steps with its action, the replay keeps the layers' own"
+    )
     critic_layer_norm: bool = hyperparameter(
         False, "LayerNorm (no learned scale) on the critics' hidden layers (RLPD's stabiliser)"
     )
@@ -113,6 +119,10 @@ class LearnerConfig(Hyperparameters):
         "which checkpoint to take (benchmarks/checkpoint_spread.py)"
     )
 
+    select_by: str = hyperparameter(
+        "reward", "which evaluated actor is the run's (RUN/best): reward (the highest mean evaluation reward) or "
+        "arrive (the highest arrive rate less collision rate, then the highest mean reward)"
+    )
     average_actors_over: float = hyperparameter(
         0.0, "the run's actor (RUN/best/actor.pt) is the mean of the weights of every actor evaluated over this last "
         "share of the run (0.5: the second half; stochastic weight averaging, primitives.learners.averaging), "
@@ -142,6 +152,7 @@ class LearnerConfig(Hyperparameters):
         object.__setattr__(self, "hidden_dims", tuple(int(h) for h in self.hidden_dims))
         _check("matmul_dtype", self.matmul_dtype, self.matmul_dtype in MATMUL_DTYPES, f"one of {MATMUL_DTYPES}")
         _check("warmup", self.warmup, self.warmup in WARMUPS, f"one of {WARMUPS}")
+        _check("select_by", self.select_by, self.select_by in SELECTIONS, f"one of {SELECTIONS}")
         _check("prior_fraction", self.prior_fraction, 0.0 <= self.prior_fraction < 1.0, "in [0, 1)")
         _check("prior_bc_weight", self.prior_bc_weight, self.prior_bc_weight >= 0.0, ">= 0")
         _check("updates_per_step", self.updates_per_step,

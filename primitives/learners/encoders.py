@@ -13,6 +13,8 @@ from collections.abc import Callable
 import torch
 from torch import nn
 
+from primitives.learners.modules_table import ModuleTable
+
 
 class Identity(nn.Module):
     """The observation as it is: ``(batch, obs_dim) -> (batch, obs_dim)``."""
@@ -41,19 +43,15 @@ def mirror_reflection(out_dim: int, odd: tuple[int, ...], lidar_start: int | Non
     return index, sign
 
 
-_ENCODERS: dict[str, Callable[[int], nn.Module]] = {"identity": Identity}
+_ENCODERS = ModuleTable("observation encoder", {"identity": Identity})
 
 
 def register_encoder(name: str, factory: Callable[[int], nn.Module]) -> None:
     """Make ``factory(obs_dim) -> module with out_dim`` available as ``encoder=name`` (idempotent per factory)."""
-    if _ENCODERS.get(name, factory) is not factory:
-        raise ValueError(f"an observation encoder named {name!r} is already registered")
-    _ENCODERS[name] = factory
+    _ENCODERS.register(name, factory)
 
 
 def build_encoder(name: str, obs_dim: int) -> nn.Module:
     """The encoder called ``name`` for ``obs_dim`` inputs, or a ValueError listing the known ones."""
-    if name not in _ENCODERS:
-        raise ValueError(f"unknown observation encoder {name!r}; known: {', '.join(sorted(_ENCODERS))}")
-    return _ENCODERS[name](obs_dim)
+    return _ENCODERS.build(name, obs_dim)
 

@@ -120,17 +120,35 @@ def evaluate_traced(actor: Actor, env: gym.Env, seeds: list[int], step: int,
         tracer.finish(step).save(Path(trace_path))
     return result
 
+def is_better(result: dict, best: dict | None, select_by: str = "reward") -> bool:
+    """Whether the evaluation ``result`` (an ``Evaluation.to_dict``) beats ``best`` under the rule ``select_by``.
+
+    ``reward``: a higher mean reward. ``arrive``: a higher arrive rate less collision rate, a tie broken by
+    the mean reward: an actor that arrives in more of the evaluation's episodes is kept even where
+    another scores more on a reward that pays for speed.
+    """
+    if best is None:
+        return True
+    if select_by == "arrive":
+        def key(evaluation: dict) -> tuple[float, float]:
+            return evaluation["success_rate"] - evaluation["collision_rate"], evaluation["mean_reward"]
+
+        return key(result) > key(best)
+    return result["mean_reward"] > best["mean_reward"]
+
+
 def record_evaluation(result: Evaluation, actor: Actor, layout, metrics, best: dict | None,
-                      keep_actor: bool = False) -> dict | None:
+                      keep_actor: bool = False, select_by: str = "reward") -> dict | None:
     """Log ``result`` to ``evaluations.csv`` and keep ``actor`` in ``best/`` if it beats ``best``; the new best.
 
-    Both trainers keep their best actor by this rule: the highest mean evaluation reward so far. With
-    ``keep_actor`` every evaluated actor is kept as well (``layout.evaluated_actor(step)``).
+    Both trainers keep their best actor by the rule ``select_by`` (``is_better``; by default the highest
+    mean evaluation reward so far). With ``keep_actor`` every evaluated actor is kept as well
+    (``layout.evaluated_actor(step)``).
     """
     if keep_actor:
         layout.evaluations.mkdir(parents=True, exist_ok=True)
         save_actor(actor, layout.evaluated_actor(result.step))
-    is_best = best is None or result.mean_reward > best["mean_reward"]
+    is_best = is_better(result.to_dict(), best, select_by)
     rewards = result.episode_rewards
     metrics.log(
         "evaluations", result.step, result.mean_reward, result.std_reward, min(rewards), max(rewards),

@@ -87,7 +87,8 @@ class FleetTrainer(OffPolicyTrainer):
         for k in range(n):
             self._car_obs[k].append(obs[k])
         actions = self._act_all(obs)
-        self.env.step_async(actions)
+        shielded = self._shield(obs, actions)
+        self.env.step_async(shielded)
         losses = None
         if self.step >= hp.learning_starts:
             self.update_credit += n * hp.updates_per_step
@@ -100,7 +101,7 @@ class FleetTrainer(OffPolicyTrainer):
             self.buffer.add(obs[k], actions[k], float(rewards[k]), next_obs[k], bool(terminated[k]), bool(truncated[k]))
             self.step += 1
             self.metrics.log("steps", self.step, self.episode, float(rewards[k]), *loss_values)
-            self._car_actions[k].append(actions[k])
+            self._car_actions[k].append(shielded[k])
             self._tallies[k].add(float(rewards[k]), bool(reached[k]), bool(collided[k]))
         done = terminated | truncated
         for k in np.flatnonzero(done):
@@ -116,7 +117,7 @@ class FleetTrainer(OffPolicyTrainer):
             actions = np.asarray(self.baseline.act(obs), dtype=np.float64)
         else:
             with torch.no_grad():
-                actions = self.algorithm.actor(torch.from_numpy(obs)).numpy().astype(np.float64)
+                actions = self.algorithm.actor.unshielded(torch.from_numpy(obs)).numpy().astype(np.float64)
         noise = np.stack([noise() for noise in self.noises])
         return np.clip(actions + noise, -1.0, 1.0).astype(np.float32)
 

@@ -286,7 +286,7 @@ class OffPolicyTrainer:
         obs = self._obs
         self._episode_obs.append(obs)
         action = self._act(obs)
-        self.env.step_async(action)
+        self.env.step_async(self._shield(obs[None], action[None])[0])
         losses = self._update() if self.step >= hp.learning_starts else None
         next_obs, reward, terminated, truncated, info = self.env.step_wait()
         self.buffer.add(obs, action, reward, next_obs, terminated, truncated)
@@ -330,8 +330,19 @@ class OffPolicyTrainer:
             action = np.asarray(self.baseline.act(obs), dtype=np.float64)
         else:
             with torch.no_grad():
-                action = self.algorithm.actor(torch.from_numpy(obs).unsqueeze(0))[0].numpy()
+                action = self.algorithm.actor.unshielded(torch.from_numpy(obs).unsqueeze(0))[0].numpy()
         return np.clip(action + self.noise(), -1.0, 1.0).astype(np.float32)
+
+    def _shield(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """The actions ``(n, action_dim)`` the env steps with: ``actions`` through the actor's shield.
+
+        ``actions`` are what the replay keeps; without a shield (``primitives.learners.shields``) they are stepped as
+        they are.
+        """
+        if self.hp.shield == "none":
+            return actions
+        with torch.no_grad():
+            return self.algorithm.actor.shield(torch.from_numpy(obs), torch.from_numpy(actions)).numpy()
 
     def _evaluate(self) -> None:
         """Evaluate the actor of this step: here, or handed to the evaluation worker with a copy of it."""
@@ -355,7 +366,7 @@ class OffPolicyTrainer:
 
     def _record(self, result: Evaluation, actor: Actor) -> None:
         self.best = record_evaluation(result, actor, self.layout, self.metrics, self.best,
-                                      self.hp.keep_evaluated_actors)
+                                      self.hp.keep_evaluated_actors, self.hp.select_by)
         self.last_evaluation = result.to_dict()
         self.checkpoint_due = True
 

@@ -7,6 +7,7 @@ from rsl_rl.modules import MLP, EmpiricalNormalization
 from torch import nn
 
 from primitives.learners.encoders import build_encoder
+from primitives.learners.shields import build_shield
 
 
 def mirror_average(
@@ -52,6 +53,10 @@ class Actor(nn.Module):
     (``mirror_average``). The encoder defines the reflection (``mirror()`` and ``action_mirror``, as
     forward-to-goal's ``goal-bearing`` does); its running normaliser sees each observation and its
     mirror, so that normalising and mirroring commute.
+
+    An optional fixed action shield (``primitives.learners.shields``; ``none`` by default) sits after the
+    layers and is part of the module too: ``forward`` sends the shielded action, ``unshielded`` the
+    layers' own (what training stores and the update trains).
     """
 
     def __init__(
@@ -62,12 +67,14 @@ class Actor(nn.Module):
         normalize_obs: bool = False,
         encoder: str = "identity",
         symmetric: bool = False,
+        shield: str = "none",
     ) -> None:
         super().__init__()
         self.obs_dim, self.action_dim = obs_dim, action_dim
         self.hidden_dims, self.normalize_obs, self.encoder_name = tuple(hidden_dims), normalize_obs, encoder
-        self.symmetric = symmetric
+        self.symmetric, self.shield_name = symmetric, shield
         self.encoder = build_encoder(encoder, obs_dim)
+        self.shield = build_shield(shield, obs_dim)
         if symmetric:
             if not hasattr(self.encoder, "mirror"):
                 raise ValueError(f"a symmetric actor needs an encoder that defines its mirror; {encoder!r} does not "
@@ -94,7 +101,11 @@ class Actor(nn.Module):
         return MirroredPolicy(layers, self.mirror_index, self.mirror_sign, self.action_sign)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        """Actions ``(batch, action_dim)`` in [-1, 1] for raw observations ``(batch, obs_dim)``."""
+        """Shielded actions ``(batch, action_dim)`` in [-1, 1] for raw observations ``(batch, obs_dim)``."""
+        return self.shield(obs, self.unshielded(obs))
+
+    def unshielded(self, obs: torch.Tensor) -> torch.Tensor:
+        """The layers' actions ``(batch, action_dim)`` in [-1, 1], before the shield."""
         features = self.features(obs)
         if self.symmetric:
             return mirror_average(self._layers, features, self.mirror_index, self.mirror_sign, self.action_sign)

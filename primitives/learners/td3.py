@@ -45,7 +45,7 @@ class TD3(OffPolicyAlgorithm):
         self.config = config
         self.dtype = dtype = DTYPES[config.matmul_dtype]
         self.actor = Actor(obs_dim, action_dim, config.hidden_dims, config.normalize_obs, config.encoder,
-                           config.symmetric_actor)
+                           config.symmetric_actor, config.shield)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.actor_target.normalizer = self.actor.normalizer  # one set of observation statistics
         features = self.actor.feature_dim

@@ -49,3 +49,24 @@ def test_the_beyond_ranges_draw_past_the_user_ranges_from_the_same_stream():
     beyond = [b for _, (_, b) in pairs]
     assert max(b["goal_distance"] for b in beyond) > 12.0 and max(b["lidar_dropout"] for b in beyond) > 0.1
     assert min(b["wheel_friction"] for b in beyond) < 0.45 and max(b["lidar_noise_std"] for b in beyond) > 0.05
+
+
+def test_a_ref_with_a_shield_runs_the_skill_through_it_and_an_unknown_shield_is_refused():
+    import pytest
+    from variation_sweep import skill_for
+
+    from envs import NUM_RAYS, OBS_LAYOUT, OBS_SIZE
+    from envs.lidar import MAX_RANGE, MIN_RANGE
+
+    obs = np.zeros(OBS_SIZE, np.float32)
+    obs[OBS_LAYOUT["goal_distance"]] = 5.0
+    obs[OBS_LAYOUT["orientation"]] = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]  # nose along +y
+    angles = np.linspace(-0.75 * np.pi, 0.75 * np.pi, NUM_RAYS)
+    ranges = np.where(np.cos(angles) > 0.05, 0.6 / np.maximum(np.cos(angles), 0.05), MAX_RANGE)  # a wall 0.6 m ahead
+    obs[OBS_LAYOUT["lidar_hit_fraction"]] = np.clip((ranges - MIN_RANGE) / (MAX_RANGE - MIN_RANGE), 0.0, 1.0)
+    plain, shielded = skill_for(REFERENCE), skill_for(REFERENCE + "+front-clearance")
+    assert shielded.ref == REFERENCE + "+front-clearance"
+    assert plain.act(obs)[0] == pytest.approx(1.0)  # the controller brakes from 0.5 m, so it still cruises here
+    assert shielded.act(obs) == pytest.approx([0.3, plain.act(obs)[1]], abs=1e-4)  # (0.6 - 0.45) / 0.5
+    with pytest.raises(ValueError, match="unknown action shield 'brakes'"):
+        skill_for(REFERENCE + "+brakes")

@@ -111,7 +111,7 @@ def test_a_blocked_episode_puts_the_front_wall_between_start_and_goal_and_change
 
 def test_forward_to_goal_trains_where_its_preset_says_or_where_asked():
     spec = primitives.get_spec("forward-to-goal")
-    assert spec.run_setup("tuned")[0] == "varied-blocked-35"
+    assert spec.run_setup("tuned")[0] == "varied-blocked-wide"
     assert spec.run_setup("tuned", "varied")[0] == "varied"
     assert spec.run_setup("tuned", "varied-blocked")[0] == "varied-blocked"
     with pytest.raises(ValueError, match="has no world 'varied-closed'; expected one of .*varied-blocked"):

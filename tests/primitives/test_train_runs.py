@@ -59,9 +59,11 @@ def test_run_directory_holds_config_metrics_checkpoints_best_plots_and_recording
     config = json.loads(layout.config.read_text())
     assert {k: config[k] for k in ("primitive", "algo", "preset", "seed", "total_steps", "world")} == {
         "primitive": "forward-to-goal", "algo": "td3", "preset": "tuned", "seed": 0, "total_steps": 400,
-        "world": "varied-blocked-35"}
+        "world": "varied-blocked-wide"}
     assert config["env_kwargs"] == {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1,
-                                    "stop_clearance": 0.7, "collision_penalty": 5.0}
+                                    "stop_clearance": 0.45, "wall_approach_time": 0.5, "collision_penalty": 5.0}
+    assert config["hyperparameters"]["shield"] == "front-clearance"
+    assert config["hyperparameters"]["select_by"] == "arrive"
     assert config["hyperparameters"]["encoder"] == "goal-bearing-fade"
     assert config["hyperparameters"]["warmup"] == "scripted" and config["hyperparameters"]["prior_fraction"] == 0.5
     assert config["hyperparameters"]["prior_bc_weight"] == 0.4
@@ -152,8 +154,9 @@ def test_resume_continues_exactly_as_if_never_stopped(straight_run, interrupted_
 
 
 @pytest.mark.parametrize("overrides", [{"matmul_dtype": "bfloat16"}, {"prior_bc_weight": 0.0},
-                                       {"average_actors_over": 0.5}],
-                         ids=["bfloat16 updates", "no cloning of the scripted prior", "averaged actors"])
+                                       {"average_actors_over": 0.5}, {"shield": "none", "select_by": "reward"}],
+                         ids=["bfloat16 updates", "no cloning of the scripted prior", "averaged actors",
+                              "no shield, the best reward kept"])
 def test_resume_with_other_updates_continues_exactly_as_if_never_stopped(overrides, tmp_path):
     straight = RunLayout(tmp_path / "straight")
     train(_build_config(**overrides), straight.root, progress=False)
