@@ -120,6 +120,7 @@ def evaluate_traced(actor: Actor, env: gym.Env, seeds: list[int], step: int,
         tracer.finish(step).save(Path(trace_path))
     return result
 
+
 def is_better(result: dict, best: dict | None, select_by: str = "reward") -> bool:
     """Whether the evaluation ``result`` (an ``Evaluation.to_dict``) beats ``best`` under the rule ``select_by``.
 
