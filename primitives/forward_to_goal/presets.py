@@ -67,7 +67,6 @@ TUNED_TD3 = THESIS_TD3.replace(
 - the run's actor is the evaluated one that arrived most often less its collisions, then the highest mean
   reward (``select_by`` arrive): by mean reward alone, runs kept actors that had lost a short goal or a stop
   their earlier actors had (``benchmarks/checkpoint_spread.py``);
-
 - a 10k-step warm-up driven by the scripted controller plus the exploration noise, whose
   transitions stay in the replay buffer as prior data: half of every batch is drawn from them
   (RLPD's symmetric sampling, ``prior_fraction``), and the actor is pulled toward the controller's own
@@ -86,7 +85,8 @@ TUNED_TD3 = THESIS_TD3.replace(
 - 64x64 networks (an update costs 4 ms on one core; 128x128 with batches of 256 cost 13 ms),
   batches of 128.
 
-Evidence, run by run: ``benchmarks/results/forward_to_goal_skill.md`` (this preset) and
+Evidence, run by run: ``benchmarks/results/forward_to_goal_skill_v37.md`` (this preset),
+``benchmarks/results/forward_to_goal_skill.md`` (the preset before the shield) and
 ``benchmarks/results/forward_to_goal_skill_at7.md`` (the ablations that led to it).
 """
 
