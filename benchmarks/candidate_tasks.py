@@ -2,9 +2,10 @@ r"""A forward-to-goal candidate in the compound tasks, before it is shipped.
 
 The skill report and the sweeps drive forward-to-goal in straight corridors; the compound tasks put it
 beside corners, side branches and lanes it was never trained near. This runs every compound task with
-each candidate (a training run directory or an export ref) in every forward-to-goal step, the other
-steps the newest shipped export of their primitive, for ``--episodes`` seeded episodes (seed k for
-episode k, the same for every candidate), and lists the step where each failed episode stopped.
+each candidate (a training run directory, one of its actor files such as ``RUN/evaluations/step-N.pt``,
+or an export ref) in every forward-to-goal step, the other steps the newest shipped export of their
+primitive, for ``--episodes`` seeded episodes (seed k for episode k, the same for every candidate), and
+lists the step where each failed episode stopped.
 
     .venv/bin/python benchmarks/candidate_tasks.py runs/skill/RUN ... [--episodes 3] \
         [--tasks l-corridor s-bend box-pass dead-end] [--jobs 2] [--out runs/candidates] [--name candidate_tasks]
@@ -34,8 +35,11 @@ SHIPPED = "forward-to-goal"
 
 
 def _where(steps) -> str:
-    """The first step that did not finish: its name, outcome and distance to its goal when it ended."""
-    step = next((s for s in steps if s.outcome != "finished"), None)
+    """The first step that failed: its name, outcome and distance to its goal when it ended.
+
+    A step succeeds by its own ``until``: "reached" ends a ``reached`` step well, "finished" a ``finished`` one.
+    """
+    step = next((s for s in steps if not s.success), None)
     if step is None:
         return "collided"
     return f"{step.name} {step.outcome} {step.final_distance:.2f} m from its goal"

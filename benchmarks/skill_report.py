@@ -57,6 +57,8 @@ HELD_OUT = {
     "wall 3 m ahead, goal 6 m behind it": ("continuous-path", {"goal_distance": 6.0, "front_wall": 3.0}),
     "wall 1.5 m ahead, goal 4 m behind it": ("continuous-path", {"goal_distance": 4.0, "front_wall": 1.5}),
     "start heading up to 0.8 rad off": ("continuous-path", {"yaw_jitter": 0.8}),
+    "rolling start (0.6 m/s), goal 1-3 m, no walls": (
+        "boundary-free", {"start_speed": 0.6, "goal_distance": [1.0, 3.0]}),
     "1.4 m corridor, start up to 0.6 rad off, wall 1 m ahead, goal 0.4 m behind it": (
         "continuous-path", {"half_width": 0.7, "yaw_jitter": 0.6, "front_wall": 1.0, "goal_distance": 1.4}),
     "wall 1.5 m ahead, goal 4 m behind it, 10% lidar dropout": (
@@ -224,8 +226,11 @@ def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, job
 
 def _cache_key(job: tuple) -> str:
     run_dir, label, world, variations, episodes = job
-    # a retrained run is new, and so is a changed scripted controller
-    when = (Path(run_dir) / "status.json").stat().st_mtime if run_dir else _scripted_fingerprint()
+    # a retrained or reselected run is new (its actor changed), and so is a changed scripted controller
+    if run_dir:
+        when = hashlib.sha256(RunLayout(Path(run_dir)).best_actor.read_bytes()).hexdigest()[:16]
+    else:
+        when = _scripted_fingerprint()
     return json.dumps([run_dir or "scripted", label, world, variations, episodes, when], sort_keys=True)
 
 

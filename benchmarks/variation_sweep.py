@@ -100,12 +100,20 @@ def blocked(variations: dict) -> bool:
 
 
 def skill_for(ref: str) -> Skill:
-    """An export ref (``forward-to-goal@8``, ``...@scripted``) or a training run directory, as a ``Skill``.
+    """An export ref, a training run directory or one of a run's actor files, as a ``Skill``.
 
-    ``REF+SHIELD``: that skill with its actions through the action shield ``SHIELD`` (``ShieldedPolicy``).
+    Export refs: ``forward-to-goal@8``, ``forward-to-goal@scripted``; actor files: ``RUN/evaluations/step-N.pt``,
+    ``RUN/best/actor.pt``. ``REF+SHIELD``: that skill with its actions through the action shield ``SHIELD``
+    (``ShieldedPolicy``).
     """
     base, _, shield = ref.partition("+")
-    skill = run_skill(base) if Path(base).is_dir() else load_skill(*parse_skill_ref(base))
+    path = Path(base)
+    if path.is_dir():
+        skill = run_skill(base)
+    elif path.suffix == ".pt" and path.is_file():
+        skill = replace(run_skill(str(path.parent.parent), path), version=f"{path.parent.parent.name}/{path.stem}")
+    else:
+        skill = load_skill(*parse_skill_ref(base))
     if not shield:
         return skill
     return replace(skill, policy=ShieldedPolicy(skill.policy, shield), version=f"{skill.version}+{shield}")

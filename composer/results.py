@@ -7,9 +7,9 @@ from dataclasses import asdict, dataclass
 
 from primitives.tables import format_table
 
-OUTCOMES = ("reached", "timeout", "collided", "not-started", "terminated")
-"""How a step can end: its goal reached, its timeout, a collision, its start conditions never held,
-or the env ended the episode."""
+OUTCOMES = ("reached", "finished", "timeout", "collided", "not-started", "terminated")
+"""How a step can end: its goal reached (``until.reached``), its skill arrived (``until.finished``), its
+timeout, a collision, its start conditions never held, or the env ended the episode."""
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ The format::
     name = "continuous-path"              # required: a registered world
     goal_distance = 4.0                   # optional world overrides: goal_distance (m or [lo, hi]),
                                           #   start, start_jitter ([x, y] m), yaw_jitter (rad),
-                                          #   goal_advance (m)
+                                          #   goal_advance (m), start_speed (m/s, rolling start)
     goal_radius = 0.5                     # optional env options: goal_radius, lidar_noise_std,
                                           #   lidar_dropout
     walls = [ { center = [0.0, 3.0], half_extents = [1.2, 0.05] } ]   # optional: the world's walls
@@ -51,7 +51,7 @@ from primitives.toml_lines import load_toml
 
 _TOP = ("name", "description", "world", "guard", "switch", "step")
 _OVERRIDES = {"goal_distance": "range", "start": "pair", "start_jitter": "pair", "yaw_jitter": "number",
-              "goal_advance": "number"}
+              "goal_advance": "number", "start_speed": "number"}
 _ENV_OPTIONS = ("goal_radius", "lidar_noise_std", "lidar_dropout")
 
 

@@ -4,7 +4,7 @@
 (a flat TOML table of the same keys) change the worlds of a transfer test:
 
 - world keys (``envs.worlds.WORLD_VARIATIONS``): ``goal_distance``, ``start_jitter``, ``yaw_jitter``,
-  ``half_width``, ``front_wall``, ``back_wall``, ``side_walls``;
+  ``start_speed``, ``half_width``, ``front_wall``, ``back_wall``, ``side_walls``;
 - env keys (``ENV_VARIATIONS``): ``goal_radius``, ``lidar_noise_std``, ``lidar_dropout``,
   ``wheel_friction``.
 

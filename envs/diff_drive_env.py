@@ -187,7 +187,7 @@ class DiffDriveEnv(gym.Env):
         self._frame = start.frame
         distance = start.goal_distance
         self.car.set_wheel_friction(start.wheel_friction)
-        self.car.place(start.x, start.y, start.yaw, start.start_speed)
+        self.car.place(start.x, start.y, start.yaw, start.start_speed, start.start_yaw_rate)
         self._goals_reached = 0
         self._target_heading = start.target_heading
         self.set_goal(start.task_goal)

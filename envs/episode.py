@@ -26,6 +26,7 @@ class EpisodeStart:
         goal: (x, y) the goal in the task frame; None: ``(0, goal_distance)``, straight up +y.
         target_heading: task-frame angle the nose must end at (a ``turn``), else NaN.
         start_speed: m/s forward along the nose at the start.
+        start_yaw_rate: rad/s the base turns at the start.
     """
 
     x: float
@@ -38,6 +39,7 @@ class EpisodeStart:
     goal: tuple[float, float] | None = None
     target_heading: float = math.nan
     start_speed: float = 0.0
+    start_yaw_rate: float = 0.0
 
     @property
     def task_goal(self) -> tuple[float, float]:
@@ -93,5 +95,6 @@ def draw_episode(world: World, distribution: WorldDistribution | None, friction:
             raise ValueError(f"options['goal_distance'] must be a positive number (m), got {distance}")
         if task_goal is not None:
             raise ValueError("options['goal_distance'] applies to goals straight ahead, not to a maneuver's goal")
-    speed = 0.0 if layout is None else layout.start_speed
-    return EpisodeStart(x, y, yaw, distance, frame, wheel_friction, layout, task_goal, target_heading, speed)
+    speed, yaw_rate = (world.start_speed, 0.0) if layout is None else (layout.start_speed, layout.start_yaw_rate)
+    return EpisodeStart(x, y, yaw, distance, frame, wheel_friction, layout, task_goal, target_heading, speed,
+                        yaw_rate)

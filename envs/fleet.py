@@ -93,7 +93,7 @@ class Fleet:
         return len(self.cars)
 
     def reset_car(self, k: int, start: EpisodeStart) -> None:
-        """Put car ``k`` at rest at ``start`` in its arena, its joints as settled, its walls as drawn."""
+        """Put car ``k`` at ``start`` in its arena (pose, speed, yaw rate), joints as settled, walls as drawn."""
         car, p = self.cars[k], self.client
         for joint, (position, velocity) in enumerate(self._settled_joints[k]):
             p.resetJointState(car.body, joint, position, velocity)
@@ -102,7 +102,7 @@ class Fleet:
             self.lidars[k].noise_std, self.lidars[k].dropout = start.layout.lidar_noise_std, start.layout.lidar_dropout
         car.set_wheel_friction(start.wheel_friction)
         ox, oy, _ = self.origins[k]
-        car.place(ox + start.x, oy + start.y, start.yaw, start.start_speed)
+        car.place(ox + start.x, oy + start.y, start.yaw, start.start_speed, start.start_yaw_rate)
 
     def step(self, actions: np.ndarray, substeps: int) -> np.ndarray:
         """Hold each car's ``[throttle, steering]`` for ``substeps`` physics steps; which cars touched a wall."""

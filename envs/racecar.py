@@ -88,15 +88,15 @@ class Racecar:
         for joint in _STEERING:
             control(body, joint, pybullet.POSITION_CONTROL, targetPosition=angle)
 
-    def place(self, x: float, y: float, yaw: float, speed: float = 0.0) -> None:
-        """Put the car at ``(x, y)`` with its nose at world angle ``yaw``, at rest or rolling ``speed`` m/s forward.
+    def place(self, x: float, y: float, yaw: float, speed: float = 0.0, yaw_rate: float = 0.0) -> None:
+        """Put the car at ``(x, y)``, nose at world angle ``yaw``, rolling ``speed`` m/s, turning ``yaw_rate`` rad/s.
 
         A rolling start spins the wheels and the differentials' rings with the base, so the first step
         does not skid.
         """
         quat = self._p.getQuaternionFromEuler([0.0, 0.0, yaw])
         self._p.resetBasePositionAndOrientation(self.body, [x, y, REST_HEIGHT], quat)
-        self._p.resetBaseVelocity(self.body, [speed * math.cos(yaw), speed * math.sin(yaw), 0.0], [0, 0, 0])
+        self._p.resetBaseVelocity(self.body, [speed * math.cos(yaw), speed * math.sin(yaw), 0.0], [0, 0, yaw_rate])
         if speed != 0.0:
             for joint in (*_WHEELS, *_DRIVEN):
                 angle = self._p.getJointState(self.body, joint)[0]

@@ -64,6 +64,7 @@ class EpisodeLayout:
         maneuver: for a maneuver's episode (``envs.maneuver``), its kind; None: the goal is ``goal``.
         command: the maneuver's goal (radians of heading change, or metres).
         start_speed: m/s forward along the nose at the start.
+        start_yaw_rate: rad/s the base turns at the start (counter-clockwise positive).
     """
 
     half_width: float
@@ -80,6 +81,7 @@ class EpisodeLayout:
     maneuver: str | None = None
     command: float = 0.0
     start_speed: float = 0.0
+    start_yaw_rate: float = 0.0
 
     @property
     def blocked(self) -> bool:
@@ -127,6 +129,13 @@ class WorldDistribution:
     """the episode's probability that a ray reports no hit"""
     wheel_friction: Range = (0.6, 1.4)
     """the episode's wheel friction multiplier (1 = the URDF's)"""
+    rolling_start: float = 0.0
+    """probability that the car starts rolling (``start_speed``, ``start_yaw_rate``) instead of at rest: a
+    composed task hands over to forward-to-goal at up to its initiation's 0.6 m/s, turning"""
+    start_speed: Range = (0.1, 0.6)
+    """m/s forward along the nose at a rolling start"""
+    start_yaw_rate: Range = (-0.3, 0.3)
+    """rad/s the base turns at a rolling start"""
     tags: tuple[str, ...] = field(default=("train",))
 
     CLEARANCE = 0.35
@@ -144,7 +153,9 @@ class WorldDistribution:
         _check_range(owner, "lidar_noise_std", self.lidar_noise_std, 0.0)
         _check_range(owner, "lidar_dropout", self.lidar_dropout, 0.0, 1.0)
         _check_range(owner, "wheel_friction", self.wheel_friction, 0.05)
-        for name in ("side_walls", "back_wall", "front_wall", "blocked"):
+        _check_range(owner, "start_speed", self.start_speed, 0.0, 1.0)
+        _check_range(owner, "start_yaw_rate", self.start_yaw_rate, -1.0, 1.0)
+        for name in ("side_walls", "back_wall", "front_wall", "blocked", "rolling_start"):
             _check_probability(owner, name, getattr(self, name))
         if not (math.isfinite(self.yaw_jitter) and 0.0 <= self.yaw_jitter < math.pi / 2):
             raise ValueError(f"{owner}: yaw_jitter must be in [0, pi/2) radians, got {self.yaw_jitter}")
@@ -154,7 +165,11 @@ class WorldDistribution:
         return replace_fields(self, "world distribution", overrides)
 
     def sample(self, rng: np.random.Generator) -> EpisodeLayout:
-        """One episode's layout, drawn from ``rng`` (always the same number of draws, in the same order)."""
+        """One episode's layout, drawn from ``rng`` (a fixed number of draws per distribution, in the same order).
+
+        A distribution with rolling starts draws three more numbers after the 13 of one without, so that the
+        streams of distributions without them stay as they were.
+        """
         u = rng.uniform(size=13)  # the 13th, ``blocked``'s, came last so that earlier runs' streams stay as they were
 
         def pick(r: Range, v: float) -> float:
@@ -174,11 +189,16 @@ class WorldDistribution:
             front_wall = max(self.BLOCK_MIN, ahead - pick(self.front_gap, u[7]))
         heading = math.atan2(ahead, goal_x)
         yaw = heading + (2.0 * float(u[8]) - 1.0) * self.yaw_jitter
+        speed = yaw_rate = 0.0
+        if self.rolling_start > 0.0:
+            rolling, v, w = rng.uniform(size=3)
+            if rolling < self.rolling_start:
+                speed, yaw_rate = pick(self.start_speed, v), pick(self.start_yaw_rate, w)
         return EpisodeLayout(
             half_width=half_width, side_walls=side_walls, back_wall=back_wall, front_wall=front_wall,
             start=(start_x, 0.0), yaw=yaw, goal=goal,
             lidar_noise_std=pick(self.lidar_noise_std, u[9]), lidar_dropout=pick(self.lidar_dropout, u[10]),
-            wheel_friction=pick(self.wheel_friction, u[11]),
+            wheel_friction=pick(self.wheel_friction, u[11]), start_speed=speed, start_yaw_rate=yaw_rate,
         )
 
 
@@ -300,6 +320,12 @@ VARIED_BLOCKED_WIDE = replace(
     "wheel grip 0.4-1.6x: every knob of ``varied-blocked-35`` widened past where a user is likely to turn it.",
 )
 
+VARIED_BLOCKED_ROLLING = replace(
+    VARIED_BLOCKED_WIDE, name="varied-blocked-rolling", rolling_start=0.5,
+    description=VARIED_BLOCKED_WIDE.description + " Half the episodes start rolling, 0.1-0.6 m/s forward and "
+    "turning at up to 0.3 rad/s, as a composed task hands over to forward-to-goal after a turn or a stop.",
+)
+
 VARIED_BLOCKED_CLOSE = MixedDistribution(
     name="varied-blocked-close", parts=((VARIED_BLOCKED_35, 0.85), (BLOCKED_CLOSE, 0.15)),
     description=VARIED_BLOCKED_35.description + " In another 15%, a narrow corridor, a heading up to 0.8 rad off "
@@ -308,7 +334,7 @@ VARIED_BLOCKED_CLOSE = MixedDistribution(
 
 WORLD_DISTRIBUTIONS: dict[str, WorldDistribution | MixedDistribution] = {
     d.name: d for d in (VARIED, VARIED_BLOCKED, VARIED_BLOCKED_35, VARIED_BLOCKED_CONE, BLOCKED_CLOSE,
-                         VARIED_BLOCKED_CLOSE, VARIED_BLOCKED_WIDE)
+                         VARIED_BLOCKED_CLOSE, VARIED_BLOCKED_WIDE, VARIED_BLOCKED_ROLLING)
 }
 """Every world distribution by name (primitives add theirs with ``register_world_distribution``)."""
 

@@ -59,7 +59,8 @@ class World:
     goal lies straight up the path from the start, ``goal_distance`` metres ahead, drawn uniformly
     from the range, unless ``goal_point`` fixes it (x, y): then the task frame points from the start at
     it. When ``goal_advance`` is set, the goal moves that far forward every time the car comes within
-    the goal radius (the thesis's dynamic goal).
+    the goal radius (the thesis's dynamic goal). The car starts at rest, or rolling ``start_speed`` m/s
+    forward (a composed task's hand-off).
     """
 
     name: str
@@ -75,6 +76,8 @@ class World:
     """when set, ``walls`` are this corridor's (``vary_world`` changes its width and walls)"""
     goal_point: tuple[float, float] | None = None
     """when set, the goal stands here (world x, y) instead of ``goal_distance`` straight ahead"""
+    start_speed: float = 0.0
+    """m/s forward along the nose at the start (no draw: every episode the same)"""
 
     def __post_init__(self) -> None:
         if self.corridor is not None:
@@ -84,6 +87,8 @@ class World:
             raise ValueError(
                 f"world {self.name!r}: goal_distance must be a range 0 < low <= high, got {self.goal_distance}"
             )
+        if not (math.isfinite(self.start_speed) and 0.0 <= self.start_speed <= 1.0):
+            raise ValueError(f"world {self.name!r}: start_speed must be in [0, 1] m/s, got {self.start_speed}")
         if self.goal_advance is not None and self.goal_advance <= 0.0:
             raise ValueError(f"world {self.name!r}: goal_advance must be positive or None, got {self.goal_advance}")
 
@@ -188,6 +193,7 @@ WORLD_VARIATIONS = {
     "goal_distance": "metres ahead of the start: a number or [low, high]",
     "start_jitter": "[x, y] metres of uniform start offset",
     "yaw_jitter": "radians of uniform start heading offset",
+    "start_speed": "m/s forward at the start (0: at rest)",
     "half_width": "corridor half width (m)",
     "front_wall": "y of the front wall's face (m from the nominal start), or none",
     "back_wall": "true or false: the wall 1 m behind the start",
@@ -205,7 +211,8 @@ def vary_world(world: World, **variations) -> World:
     unknown = sorted(set(variations) - set(WORLD_VARIATIONS))
     if unknown:
         raise ValueError(f"unknown world variation(s) {unknown}; known: {', '.join(WORLD_VARIATIONS)}")
-    fields = {k: variations[k] for k in ("goal_distance", "start_jitter", "yaw_jitter") if k in variations}
+    fields = {k: variations[k] for k in ("goal_distance", "start_jitter", "yaw_jitter", "start_speed")
+              if k in variations}
     if "goal_distance" in fields:
         value = fields["goal_distance"]
         fields["goal_distance"] = (float(value),) * 2 if isinstance(value, int | float) else tuple(map(float, value))
@@ -213,8 +220,8 @@ def vary_world(world: World, **variations) -> World:
         fields["start_jitter"] = tuple(map(float, fields["start_jitter"]))
     for key, value in fields.items():
         values = value if isinstance(value, tuple) else (value,)
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError(f"world variation {key} must be finite, got {value}")
+        if not all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in values):
+            raise ValueError(f"world variation {key} must be a finite number, got {value!r}")
     walls = {k: variations[k] for k in ("half_width", "front_wall", "back_wall", "side_walls") if k in variations}
     if walls:
         base = world.corridor

@@ -15,11 +15,11 @@ COMMAND_GROUP = "diffdrive_primitives.commands"
 
 def build_parser() -> argparse.ArgumentParser:
     """The full parser: this package's commands, then every plugged-in one."""
-    from primitives.cli import catalog, export, sweep, train
+    from primitives.cli import catalog, export, select, sweep, train
 
     parser = argparse.ArgumentParser(prog="primitives", description="Train, export, compose and inspect skills.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in (train, export, catalog, sweep):
+    for module in (train, export, select, catalog, sweep):
         module.add_parsers(sub)
     for ep in sorted(entry_points(group=COMMAND_GROUP), key=lambda e: e.name):
         ep.load()(sub)

@@ -53,7 +53,7 @@ TUNED_TD3 = THESIS_TD3.replace(
     encoder="goal-bearing-fade",
     symmetric_actor=True,
     shield="front-clearance",
-    select_by="arrive",
+    select_by="arrive-latest",
     critic_layer_norm=True,
     hidden_dims=(64, 64),
 )
@@ -64,9 +64,11 @@ TUNED_TD3 = THESIS_TD3.replace(
   actor, its training and its export. Trained without it, every recipe hit a wall before its goal in some
   drawn variations (6-75% of the blocked episodes of ``benchmarks/variation_sweep.py``), and the actors that
   learnt to stop before walls also stopped for walls beside their path (``benchmarks/candidate_tasks.py``);
-- the run's actor is the evaluated one that arrived most often less its collisions, then the highest mean
-  reward (``select_by`` arrive): by mean reward alone, runs kept actors that had lost a short goal or a stop
-  their earlier actors had (``benchmarks/checkpoint_spread.py``);
+- the run's actor is the latest of the evaluated ones that arrived most often less their collisions
+  (``select_by`` arrive-latest): by mean reward alone, runs kept actors that had lost a short goal or a stop
+  their earlier actors had (``benchmarks/checkpoint_spread.py``); by arrivals then mean reward, two seeds in
+  five kept an actor of 20-30k steps, among the first to arrive in every evaluation episode they could,
+  that drove through its goal in the compound tasks where every actor from 35k on of the same run arrived;
 - a 10k-step warm-up driven by the scripted controller plus the exploration noise, whose
   transitions stay in the replay buffer as prior data: half of every batch is drawn from them
   (RLPD's symmetric sampling, ``prior_fraction``), and the actor is pulled toward the controller's own
@@ -100,13 +102,15 @@ TUNED_PPO = PPO_PRESETS["tuned"].replace(
 critic on the 414 values, and 400k env steps (an on-policy learner sees each step once)."""
 
 TUNED_SETUP = TrainingSetup(
-    "varied-blocked-wide",
+    "varied-blocked-rolling",
     {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1, "stop_clearance": 0.45,
      "wall_approach_time": 0.5, "collision_penalty": 5.0},
 )
-"""The tuned presets train on the ``varied-blocked-wide`` world distribution (goals 1-12 m, corridors 1.1-6 m
+"""The tuned presets train on the ``varied-blocked-rolling`` world distribution (goals 1-12 m, corridors 1.1-6 m
 wide or no walls, walls near, far or absent, the start up to 0.8 rad off, lidar noise to 6 cm and dropout to
-15%, wheel grip 0.4-1.6x; in 35% of the episodes a wall stands between the start and the goal) with
+15%, wheel grip 0.4-1.6x; in 35% of the episodes a wall stands between the start and the goal; half of them
+start rolling at 0.1-0.6 m/s, as a composed task hands over after a turn: ``varied-blocked-wide`` started at
+rest, and a turn hands over at about 0.4 m/s, turning at 0.2 rad/s) with
 ``ArriveObjective``, its control cost, a yaw-rate term that is -1 from 0.2 rad/s (``yaw_rate_scale`` 0.1: the
 thesis's equation 4 charges any turning over 0.09 rad/s), a speed target that stops 0.45 m before a wall ahead
 with a time constant of 0.5 s (``stop_clearance``, ``wall_approach_time``: the shield's own cap, so the reward

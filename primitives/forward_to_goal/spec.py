@@ -51,7 +51,7 @@ SPEC = register_primitive(
         baseline=GoalSeekingController,
         measure=ForwardToGoalObjective,
         extra_worlds=("varied", "varied-blocked", "varied-blocked-35", "varied-blocked-cone", "blocked-close",
-                      "varied-blocked-close", "varied-blocked-wide"),
+                      "varied-blocked-close", "varied-blocked-wide", "varied-blocked-rolling"),
         sensor=LIDAR_SENSOR,
     )
 )

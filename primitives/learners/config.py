@@ -14,7 +14,7 @@ MATMUL_DTYPES = ("float32", "bfloat16")
 """Precisions the updates' matrix products may run in."""
 WARMUPS = ("random", "scripted")
 """Warm-up policies: uniform random actions, or the primitive's scripted baseline with exploration noise."""
-SELECTIONS = ("reward", "arrive")
+SELECTIONS = ("reward", "arrive", "arrive-latest")
 """Rules that pick a run's actor among its evaluated ones (``primitives.learners.evaluation.is_better``)."""
 
 
@@ -120,8 +120,9 @@ class LearnerConfig(Hyperparameters):
     )
 
     select_by: str = hyperparameter(
-        "reward", "which evaluated actor is the run's (RUN/best): reward (the highest mean evaluation reward) or "
-        "arrive (the highest arrive rate less collision rate, then the highest mean reward)"
+        "reward", "which evaluated actor is the run's (RUN/best): reward (the highest mean evaluation reward), "
+        "arrive (the highest arrive rate less collision rate, then the highest mean reward) or arrive-latest (the "
+        "highest arrive rate less collision rate, then the latest)"
     )
     average_actors_over: float = hyperparameter(
         0.0, "the run's actor (RUN/best/actor.pt) is the mean of the weights of every actor evaluated over this last "

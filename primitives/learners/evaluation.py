@@ -53,6 +53,11 @@ class Evaluation:
         return asdict(self)
 
 
+def evaluation_seeds(seed: int, episodes: int) -> list[int]:
+    """The reset seeds of every evaluation of a run with ``seed`` (every learner's, so runs compare)."""
+    return np.random.SeedSequence(seed, spawn_key=(3,)).generate_state(episodes).tolist()
+
+
 def evaluate(actor: Actor, env: gym.Env, seeds: list[int], step: int,
              tracer: EvaluationTracer | None = None) -> Evaluation:
     """Run ``actor`` deterministically for one episode per reset seed in ``seeds``.
@@ -126,15 +131,21 @@ def is_better(result: dict, best: dict | None, select_by: str = "reward") -> boo
 
     ``reward``: a higher mean reward. ``arrive``: a higher arrive rate less collision rate, a tie broken by
     the mean reward: an actor that arrives in more of the evaluation's episodes is kept even where
-    another scores more on a reward that pays for speed.
+    another scores more on a reward that pays for speed. ``arrive-latest``: the same arrive score, a tie
+    going to ``result`` (evaluations come in step order, so the latest of the tied actors is kept): once
+    the actors arrive in every evaluation episode they can, the mean reward of ten episodes differs between
+    them by less than its own spread, and picking by it kept actors that the later ones improved on.
     """
     if best is None:
         return True
-    if select_by == "arrive":
-        def key(evaluation: dict) -> tuple[float, float]:
-            return evaluation["success_rate"] - evaluation["collision_rate"], evaluation["mean_reward"]
 
-        return key(result) > key(best)
+    def arrive(evaluation: dict) -> float:
+        return evaluation["success_rate"] - evaluation["collision_rate"]
+
+    if select_by == "arrive":
+        return (arrive(result), result["mean_reward"]) > (arrive(best), best["mean_reward"])
+    if select_by == "arrive-latest":
+        return arrive(result) >= arrive(best)
     return result["mean_reward"] > best["mean_reward"]
 
 
@@ -160,7 +171,6 @@ def record_evaluation(result: Evaluation, actor: Actor, layout, metrics, best: d
     save_actor(actor, layout.best_actor)
     atomic_write_json(layout.best_evaluation, result.to_dict())
     return result.to_dict()
-
 
 
 def record_average(result: Evaluation, actor: Actor, steps: list[int], layout) -> dict:

@@ -62,7 +62,14 @@ from primitives.learners.checkpoint import (
 from primitives.learners.config import RunConfig
 from primitives.learners.env_worker import LocalEnv, SubprocessEnv, make_run_env
 from primitives.learners.eval_worker import EvaluationWorker
-from primitives.learners.evaluation import Evaluation, evaluate, evaluate_traced, record_average, record_evaluation
+from primitives.learners.evaluation import (
+    Evaluation,
+    evaluate,
+    evaluate_traced,
+    evaluation_seeds,
+    record_average,
+    record_evaluation,
+)
 from primitives.learners.networks import Actor
 from primitives.learners.noise import CorrelatedGaussianNoise
 from primitives.learners.resolve import build_algorithm
@@ -132,7 +139,7 @@ class OffPolicyTrainer:
         self.buffer = ReplayBuffer(
             hp.buffer_size, spec.obs_size, self.action_dim, np.random.SeedSequence(hp.seed, spawn_key=(2,))
         )
-        self.eval_seeds = np.random.SeedSequence(hp.seed, spawn_key=(3,)).generate_state(hp.eval_episodes).tolist()
+        self.eval_seeds = evaluation_seeds(hp.seed, hp.eval_episodes)
         self.evaluator = EvaluationWorker(config, self.eval_seeds) if async_env else None
         self.metrics = MetricsLog(self.layout.metrics)
         self.step = self.episode = self.checkpoint_step = 0

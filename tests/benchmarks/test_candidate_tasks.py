@@ -23,7 +23,8 @@ def test_a_bad_candidate_is_refused_before_anything_runs(tmp_path):
 
 
 def test_a_failed_episode_names_the_step_that_did_not_finish_and_how_far_it_was():
-    done = SimpleNamespace(name="approach", outcome="finished", final_distance=0.01)
-    short = SimpleNamespace(name="to-the-end", outcome="timeout", final_distance=1.123)
-    assert _where([done, short]) == "to-the-end timeout 1.12 m from its goal"
-    assert _where([done]) == "collided"
+    done = SimpleNamespace(name="approach", outcome="finished", success=True, final_distance=0.01)
+    followed = SimpleNamespace(name="follow", outcome="reached", success=True, final_distance=0.32)
+    short = SimpleNamespace(name="to-the-end", outcome="timeout", success=False, final_distance=1.123)
+    assert _where([done, followed, short]) == "to-the-end timeout 1.12 m from its goal"
+    assert _where([done, followed]) == "collided"

@@ -35,3 +35,20 @@ def test_kept_actors_are_found_by_step_and_the_table_marks_the_best(kept_run):
     text = tables(results, [kept_run], 1)
     assert f"| {best} (best) |" in text
     assert "| 241.0 | 241.5 | 242.0 |" in text  # min, median and max of boundary-free over the two actors
+
+
+def test_an_evaluated_actor_file_is_a_candidate_that_acts_as_that_actor(kept_run):
+    import numpy as np
+    import torch
+    from variation_sweep import skill_for
+
+    from primitives.learners.actor_file import load_actor
+
+    path = RunLayout(kept_run).evaluated_actor(100)
+    skill = skill_for(str(path))
+    assert skill.version == f"kept/{path.stem}"
+    obs = np.random.default_rng(0).normal(size=414).astype(np.float32)
+    with torch.no_grad():
+        expected = load_actor(path)(torch.from_numpy(obs)[None])[0].numpy()
+    np.testing.assert_allclose(skill.policy.act(obs), expected, atol=1e-6)
+    assert skill_for(str(kept_run)).version == "kept"

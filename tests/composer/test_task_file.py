@@ -31,6 +31,10 @@ start_when = [
 def test_a_good_file_parses_into_the_task_it_describes():
     task = parse_task(GOOD, "task.toml")
     assert task.world.name == "continuous-path" and task.world.goal_distance == (3.0, 4.0)
+    assert task.world.start_speed == 0.0
+    rolling = parse_task(GOOD.replace("goal_distance = [3.0, 4.0]", "goal_distance = [3.0, 4.0]\nstart_speed = 0.4"),
+                         "task.toml")
+    assert rolling.world.start_speed == 0.4
     one, two = task.steps
     assert (one.goal.kind, one.goal.ahead, one.until.reached, one.until.timeout) == ("ahead", 2.0, 0.5, 100)
     assert (two.version, two.goal.point, two.until.collision, two.on_failure) == ("7", (0.3, 4.0), False, "continue")
@@ -72,6 +76,8 @@ def _line_of(text, fragment):
         ("goal = { ahead = 2.0 }", "goal = { ahead = -2.0 }", "ahead = -2.0", "(ahead > 0)"),
         ('name = "one"', 'name = "one"\nspeed = 3', "speed = 3", "step 1: unknown key 'speed'; expected one of:"),
         ("goal_distance = [3.0, 4.0]", "goal_distance = [4.0, 3.0]", "[world]", "goal_distance must be a range"),
+        ("goal_distance = [3.0, 4.0]", "goal_distance = [3.0, 4.0]\nstart_speed = 2.0", "[world]",
+         "start_speed must be in [0, 1] m/s"),
     ],
 )
 def test_bad_files_are_refused_naming_the_line_and_the_expected_value(old, new, line_of, expected):

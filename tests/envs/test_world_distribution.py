@@ -111,7 +111,7 @@ def test_a_blocked_episode_puts_the_front_wall_between_start_and_goal_and_change
 
 def test_forward_to_goal_trains_where_its_preset_says_or_where_asked():
     spec = primitives.get_spec("forward-to-goal")
-    assert spec.run_setup("tuned")[0] == "varied-blocked-wide"
+    assert spec.run_setup("tuned")[0] == "varied-blocked-rolling"
     assert spec.run_setup("tuned", "varied")[0] == "varied"
     assert spec.run_setup("tuned", "varied-blocked")[0] == "varied-blocked"
     with pytest.raises(ValueError, match="has no world 'varied-closed'; expected one of .*varied-blocked"):
@@ -182,3 +182,48 @@ def test_the_wide_distribution_reaches_every_knob_the_user_variation_sweep_draws
     layouts = [wide.sample(rng) for _ in range(400)]
     assert max(lay.lidar_dropout for lay in layouts) > 0.14 and max(lay.goal[1] for lay in layouts) > 11.5
     assert any(lay.front_wall is not None and lay.front_wall < lay.goal[1] for lay in layouts)
+
+
+def test_rolling_starts_draw_after_the_layout_and_the_car_starts_at_the_drawn_speed():
+    from envs.world_distribution import VARIED_BLOCKED_ROLLING, VARIED_BLOCKED_WIDE
+
+    # a distribution without rolling starts draws its 13 numbers and no more: earlier runs' streams stay
+    rng, reference = np.random.default_rng(4), np.random.default_rng(4)
+    VARIED_BLOCKED_WIDE.sample(rng)
+    reference.uniform(size=13)
+    assert rng.uniform() == reference.uniform()
+    # with them, the layout is the wide one's and only the start's motion is added
+    layouts = [VARIED_BLOCKED_ROLLING.sample(np.random.default_rng(seed)) for seed in range(300)]
+    for seed, layout in enumerate(layouts[:20]):
+        still = VARIED_BLOCKED_WIDE.sample(np.random.default_rng(seed))
+        assert (layout.start, layout.yaw, layout.goal, layout.front_wall) == (
+            still.start, still.yaw, still.goal, still.front_wall)
+    rolling = [lay for lay in layouts if lay.start_speed > 0.0]
+    assert 0.4 < len(rolling) / 300 < 0.6
+    assert all(0.1 <= lay.start_speed <= 0.6 and abs(lay.start_yaw_rate) <= 0.3 for lay in rolling)
+    assert all(lay.start_yaw_rate == 0.0 for lay in layouts if lay.start_speed == 0.0)
+    env = make_env("varied-blocked-rolling")
+    seed = next(s for s, lay in enumerate(layouts) if lay.start_speed > 0.4)
+    obs, info = env.reset(seed=seed)
+    assert info["speed"] == pytest.approx(layouts[seed].start_speed, rel=0.02)
+    assert obs[13] == pytest.approx(layouts[seed].start_yaw_rate, abs=1e-3)  # the yaw rate, task frame z
+    np.testing.assert_array_equal(_rollout(env, seed), _rollout(env, seed))
+    env.close()
+    with pytest.raises(ValueError, match="start_speed must be a range"):
+        WorldDistribution("bad", "", start_speed=(0.2, 1.5))
+    with pytest.raises(ValueError, match="rolling_start must be a probability"):
+        WorldDistribution("bad", "", rolling_start=2.0)
+
+
+def test_a_fixed_world_starts_rolling_when_varied_so_and_refuses_a_bad_speed():
+    from composer.variations import apply_variations
+
+    world, _ = apply_variations("continuous-path", {"start_speed": 0.5})
+    env = make_env(world)
+    _, info = env.reset(seed=0)
+    assert info["speed"] == pytest.approx(0.5, rel=0.02)
+    env.close()
+    with pytest.raises(ValueError, match="start_speed must be a finite number, got 'fast'"):
+        apply_variations("continuous-path", {"start_speed": "fast"})
+    with pytest.raises(ValueError, match=r"start_speed must be in \[0, 1\] m/s"):
+        apply_variations("continuous-path", {"start_speed": 3.0})

@@ -131,6 +131,9 @@ def test_arrive_selection_keeps_the_actor_that_arrives_where_reward_selection_ke
     assert is_better(arriving, fast, "arrive") and not is_better(fast, arriving, "arrive")
     assert is_better({**arriving, "mean_reward": 251.0}, arriving, "arrive")  # a tie goes to the reward
     assert is_better(fast, None, "arrive")
+    later = {**arriving, "mean_reward": 240.0}  # as many arrivals, less reward: the latest of a tie is kept
+    assert is_better(later, arriving, "arrive-latest") and not is_better(fast, arriving, "arrive-latest")
+    assert not is_better(later, arriving, "arrive")
     with pytest.raises(ValueError, match="select_by"):
         resolve_config("forward-to-goal", "td3", "tuned", select_by="luck")
 

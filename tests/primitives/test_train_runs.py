@@ -59,11 +59,11 @@ def test_run_directory_holds_config_metrics_checkpoints_best_plots_and_recording
     config = json.loads(layout.config.read_text())
     assert {k: config[k] for k in ("primitive", "algo", "preset", "seed", "total_steps", "world")} == {
         "primitive": "forward-to-goal", "algo": "td3", "preset": "tuned", "seed": 0, "total_steps": 400,
-        "world": "varied-blocked-wide"}
+        "world": "varied-blocked-rolling"}
     assert config["env_kwargs"] == {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1,
                                     "stop_clearance": 0.45, "wall_approach_time": 0.5, "collision_penalty": 5.0}
     assert config["hyperparameters"]["shield"] == "front-clearance"
-    assert config["hyperparameters"]["select_by"] == "arrive"
+    assert config["hyperparameters"]["select_by"] == "arrive-latest"
     assert config["hyperparameters"]["encoder"] == "goal-bearing-fade"
     assert config["hyperparameters"]["warmup"] == "scripted" and config["hyperparameters"]["prior_fraction"] == 0.5
     assert config["hyperparameters"]["prior_bc_weight"] == 0.4
@@ -74,7 +74,11 @@ def test_run_directory_holds_config_metrics_checkpoints_best_plots_and_recording
     metrics = read_metrics(layout.metrics)
     assert metrics["steps"]["step"].tolist() == list(range(1, 401))
     assert metrics["evaluations"]["step"].tolist() == [100, 200, 300, 400]
-    assert evaluation["mean_reward"] == pytest.approx(max(metrics["evaluations"]["mean_reward"]))
+    rows = metrics["evaluations"]
+    scores = rows["success_rate"] - rows["collision_rate"]
+    latest = np.flatnonzero(scores == scores.max())[-1]  # arrive-latest: the latest of the most arrivals
+    assert evaluation["step"] == rows["step"][latest]
+    assert evaluation["mean_reward"] == pytest.approx(rows["mean_reward"][latest], abs=1e-5)
     assert load_actor(layout.best_actor).hidden_dims == (32, 32)
     assert checkpoint_files(layout)
     assert {p.name for p in layout.plots.glob("*.png")} >= {
@@ -234,6 +238,44 @@ def test_keeping_the_evaluated_actors_keeps_one_per_evaluation_and_changes_nothi
             for step, path in kept.items()}
     assert same[json.loads(layout.best_evaluation.read_text())["step"]]
     assert not all(same.values())  # the actor moved between evaluations, and each kept its own
+
+
+def test_a_finished_run_is_reselected_by_another_rule_among_its_kept_actors(straight_run, interrupted_run, tmp_path):
+    from primitives.learners.reselect import reselect
+
+    layout = RunLayout(tmp_path / "kept")
+    train(_build_config(keep_evaluated_actors=True, select_by="reward"), layout.root, progress=False)
+    rows = read_metrics(layout.metrics)["evaluations"]
+    scores = rows["success_rate"] - rows["collision_rate"]
+    latest = int(rows["step"][np.flatnonzero(scores == scores.max())[-1]])
+    started = layout.config.stat().st_mtime_ns
+    result = reselect(layout.root, "arrive-latest")
+    assert layout.config.stat().st_mtime_ns == started  # the run's start, which the reports time it from
+    assert result["step"] == latest and json.loads(layout.best_evaluation.read_text())["step"] == latest
+    assert json.loads(layout.config.read_text())["hyperparameters"]["select_by"] == "arrive-latest"
+    chosen, best = load_actor(layout.evaluated_actor(latest)).state_dict(), load_actor(layout.best_actor).state_dict()
+    assert all(torch.equal(v, best[k]) for k, v in chosen.items())
+    assert result["mean_reward"] == pytest.approx(float(rows["mean_reward"][rows["step"] == latest][0]), abs=1e-4)
+    by_reward = reselect(layout.root, "reward")["step"]
+    assert by_reward == int(rows["step"][np.argmax(rows["mean_reward"])])
+    # a logged score the actor no longer gets is refused, and the run's best stays as it was
+    csv = layout.metrics / "evaluations.csv"
+    lines = csv.read_text().splitlines()
+    for i, line in enumerate(lines[1:], 1):
+        step, mean, *rest = line.split(",")
+        if int(step) == by_reward:
+            lines[i] = ",".join([step, str(float(mean) + 5.0), *rest])
+    csv.write_text("\n".join(lines) + "\n")
+    before = layout.best_actor.read_bytes()
+    with pytest.raises(ValueError, match="the env or the code changed since; nothing was written"):
+        reselect(layout.root, "reward")
+    assert layout.best_actor.read_bytes() == before
+    with pytest.raises(FileNotFoundError, match="--keep-evaluated-actors true"):
+        reselect(straight_run.root, "reward")
+    with pytest.raises(ValueError, match="is not finished"):
+        reselect(interrupted_run.root, "reward")
+    with pytest.raises(ValueError, match="select_by 'luck' is not one of reward, arrive, arrive-latest"):
+        reselect(layout.root, "luck")
 
 
 def test_the_averaged_actor_is_the_mean_of_the_evaluated_ones_and_changes_nothing_else(straight_run, tmp_path):

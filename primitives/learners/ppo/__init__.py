@@ -14,7 +14,7 @@ _HOMES = {
     "PPO_PRESETS": "primitives.learners.ppo.config",
     "WorldFactory": "primitives.learners.ppo.vec_env",
     "WorldVecEnv": "primitives.learners.ppo.vec_env",
-    "evaluation_seeds": "primitives.learners.ppo.runner",
+    "evaluation_seeds": "primitives.learners.evaluation",
     "make_world_vec_env": "primitives.learners.ppo.vec_env",
     "preset_ppo_config": "primitives.learners.ppo.run_config",
     "resolve_ppo_config": "primitives.learners.ppo.run_config",

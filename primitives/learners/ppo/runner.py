@@ -40,7 +40,7 @@ from tqdm import tqdm
 
 import primitives
 from primitives.atomic import atomic_write_json
-from primitives.learners.evaluation import evaluate_traced, record_evaluation
+from primitives.learners.evaluation import evaluate_traced, evaluation_seeds, record_evaluation
 from primitives.learners.ppo.iterations import IterationLog
 from primitives.learners.ppo.model import ActorMeanModel, to_actor
 from primitives.learners.ppo.run_config import PPORunConfig
@@ -65,11 +65,6 @@ def learning_iteration(completed: int) -> int | None:
     starts ``learn`` after it.
     """
     return completed - 1 if completed else None
-
-
-def evaluation_seeds(seed: int, episodes: int) -> list[int]:
-    """The reset seeds of every evaluation of a run with ``seed``: the same rule as the off-policy loop's."""
-    return np.random.SeedSequence(seed, spawn_key=(3,)).generate_state(episodes).tolist()
 
 
 class _Runner(OnPolicyRunner):
