@@ -112,11 +112,13 @@ def evaluate_one(job: tuple[str | None, str, str, dict, int]) -> dict:
 
 
 def run_cost(run_dir: Path) -> dict:
-    config = json.loads((run_dir / "config.json").read_text())
-    status = read_status(RunLayout(run_dir))
-    seconds = (run_dir / "status.json").stat().st_mtime - (run_dir / "config.json").stat().st_mtime
+    layout = RunLayout(run_dir)
+    config = json.loads(layout.config.read_text())
+    status = read_status(layout)
+    seconds = layout.status.stat().st_mtime - layout.config.stat().st_mtime
+    best = json.loads(layout.best_evaluation.read_text()) if layout.best_evaluation.is_file() else status.get("best")
     return {"env_steps": int(config["total_steps"]), "minutes": seconds / 60.0, "state": status["state"],
-            "seed": int(config["seed"]), "actor": actor_label(status.get("best") or {})}
+            "seed": int(config["seed"]), "actor": actor_label(best or {})}
 
 
 def actor_label(best: dict) -> str:

@@ -87,7 +87,9 @@ TUNED_TD3 = THESIS_TD3.replace(
 - 64x64 networks (an update costs 4 ms on one core; 128x128 with batches of 256 cost 13 ms),
   batches of 128.
 
-Evidence, run by run: ``benchmarks/results/forward_to_goal_skill_v37.md`` (this preset),
+Evidence, run by run: ``benchmarks/results/forward_to_goal_skill_v38.md`` and ``candidate_tasks_v38.md`` (this
+preset), ``checkpoint_tasks_v37.md`` (the compound tasks per evaluated actor, behind ``arrive-latest``),
+``benchmarks/results/forward_to_goal_skill_v37.md`` (the preset with the shield, before rolling starts),
 ``benchmarks/results/forward_to_goal_skill.md`` (the preset before the shield) and
 ``benchmarks/results/forward_to_goal_skill_at7.md`` (the ablations that led to it).
 """

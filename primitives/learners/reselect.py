@@ -5,7 +5,7 @@ another rule to a finished run's ``metrics/evaluations.csv`` picks what a run tr
 have kept. The run must have kept every evaluated actor (``--keep-evaluated-actors true``). The chosen actor
 is evaluated again on the run's own evaluation episodes, which must give the logged mean reward (else the
 env or the code changed since the run trained, and nothing is written); then it becomes ``best/actor.pt``,
-its evaluation ``best/evaluation.json`` and the rule the config's ``select_by``.
+its evaluation ``best/evaluation.json`` (and status.json's ``best``) and the rule the config's ``select_by``.
 """
 
 from __future__ import annotations
@@ -76,7 +76,15 @@ def reselect(run_dir: str | Path, select_by: str) -> dict[str, Any]:
                          "code changed since; nothing was written")
     save_actor(actor, layout.best_actor)
     atomic_write_json(layout.best_evaluation, result.to_dict())
-    started = layout.config.stat()  # config.json's time is the run's start (the reports' wall time): kept
-    atomic_write_json(layout.config, replace(config, hyperparameters=hp.replace(select_by=select_by)).to_dict())
-    os.utime(layout.config, ns=(started.st_atime_ns, started.st_mtime_ns))
+    # config.json's and status.json's times are the run's start and end (the reports' wall time): kept
+    status = json.loads(layout.status.read_text(encoding="utf-8"))
+    _rewrite(layout.config, replace(config, hyperparameters=hp.replace(select_by=select_by)).to_dict())
+    _rewrite(layout.status, {**status, "best": result.to_dict()})
     return result.to_dict()
+
+
+def _rewrite(path: Path, data: dict[str, Any]) -> None:
+    """``data`` into the JSON file ``path``, its access and modification times as they were."""
+    times = path.stat()
+    atomic_write_json(path, data)
+    os.utime(path, ns=(times.st_atime_ns, times.st_mtime_ns))

@@ -251,6 +251,7 @@ def test_a_finished_run_is_reselected_by_another_rule_among_its_kept_actors(stra
     started = layout.config.stat().st_mtime_ns
     result = reselect(layout.root, "arrive-latest")
     assert layout.config.stat().st_mtime_ns == started  # the run's start, which the reports time it from
+    assert json.loads(layout.status.read_text())["best"]["step"] == latest
     assert result["step"] == latest and json.loads(layout.best_evaluation.read_text())["step"] == latest
     assert json.loads(layout.config.read_text())["hyperparameters"]["select_by"] == "arrive-latest"
     chosen, best = load_actor(layout.evaluated_actor(latest)).state_dict(), load_actor(layout.best_actor).state_dict()
