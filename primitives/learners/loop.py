@@ -73,6 +73,7 @@ from primitives.learners.evaluation import (
 from primitives.learners.networks import Actor
 from primitives.learners.noise import CorrelatedGaussianNoise
 from primitives.learners.resolve import build_algorithm
+from primitives.learners.shields import NoShield
 from primitives.registry import get_spec
 from primitives.runs.layout import RunLayout
 from primitives.runs.lifecycle import RunLock, claim_new_run, claim_run, finish_report, lifecycle
@@ -346,7 +347,7 @@ class OffPolicyTrainer:
         ``actions`` are what the replay keeps; without a shield (``primitives.learners.shields``) they are stepped as
         they are.
         """
-        if self.hp.shield == "none":
+        if isinstance(self.algorithm.actor.shield, NoShield):
             return actions
         with torch.no_grad():
             return self.algorithm.actor.shield(torch.from_numpy(obs), torch.from_numpy(actions)).numpy()
