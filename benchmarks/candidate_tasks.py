@@ -22,6 +22,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+from command_line import made_by
 from compound_tasks import TASKS
 from tqdm import tqdm
 from variation_sweep import skill_for
@@ -85,8 +86,7 @@ def main(argv: list[str] | None = None) -> None:
     table = [[c, *(f"{100 * by[c, t]['success_rate']:.0f}% / {100 * by[c, t]['collision_rate']:.0f}% / "
                    f"{by[c, t]['mean_steps']:.0f}" for t in args.tasks),
               "; ".join(f"{t} {f}" for t in args.tasks for f in by[c, t]["failed"]) or "-"] for c in candidates]
-    given = argv if argv is not None else sys.argv[1:]
-    command = "`.venv/bin/python benchmarks/candidate_tasks.py " + " ".join(given) + "`"
+    command = made_by(__file__, argv)
     text = "\n".join([
         "# Forward-to-goal candidates in the compound tasks", "",
         f"{args.episodes} episodes per task (seed k for episode k); each cell: success / collisions / mean steps; "

@@ -19,6 +19,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+from command_line import made_by
 from matplotlib.figure import Figure
 
 from composer.skill import load_skill, parse_skill_ref
@@ -106,7 +107,7 @@ def main() -> None:
     atomic_write_text(args.out / "goal_sweep.md", (
         "# Goal sweep: forward-to-goal at goals 1-10 m ahead\n\n"
         f"Each cell: arrive rate / median final distance to the goal (m), {args.episodes} episodes of 400 steps "
-        "(seeds 0 and up), safety guard off. Made by `.venv/bin/python benchmarks/goal_sweep.py`.\n\n"
+        f"(seeds 0 and up), safety guard off. Made by {made_by(__file__)}.\n\n"
         f"{text}\n\n![goal sweep](goal_sweep.png)\n"))
     plot(results, args.worlds, args.out / "goal_sweep.png")
     print(text)

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from command_line import made_by
 
 from composer.skill import Skill, scripted_skill
 from composer.transfer import TransferConfig, evaluate
@@ -333,11 +334,7 @@ def main() -> None:
         "# Forward-to-goal as a skill: arrive and stop, every world, every seed\n\n"
         f"{args.episodes} episodes of 400 steps per world and run for the first {args.full} group(s) and the scripted "
         f"controller, {args.side_episodes} per held-out case and per world for the other groups; seeds 0 and up, "
-        "safety guard off. Made by `.venv/bin/python benchmarks/skill_report.py "
-        + " ".join([*(f"--group '{g}'" for g in args.group), *(f"--variant '{v}'" for v in args.variant),
-                    f"--full {args.full}", f"--episodes {args.episodes}", f"--side-episodes {args.side_episodes}",
-                    *([f"--name {args.name}"] if args.name != "forward_to_goal_skill" else [])])
-        + "`.\n\n" + text))
+        f"safety guard off. Made by {made_by(__file__)}.\n\n" + text))
     print(text)
 
 

@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from command_line import made_by
 from skill_report import measure, run_skill
 from tqdm import tqdm
 
@@ -104,9 +105,9 @@ def skill_for(ref: str) -> Skill:
 
     Export refs: ``forward-to-goal@8``, ``forward-to-goal@scripted``; actor files: ``RUN/evaluations/step-N.pt``,
     ``RUN/best/actor.pt``. ``REF+SHIELD``: that skill with its actions through the action shield ``SHIELD``
-    (``ShieldedPolicy``).
+    (``ShieldedPolicy``); a path that exists is a path, '+' in its name included.
     """
-    base, _, shield = ref.partition("+")
+    base, shield = (ref, "") if Path(ref).exists() or "+" not in ref else ref.rsplit("+", 1)
     path = Path(base)
     if path.is_dir():
         skill = run_skill(base)
@@ -207,10 +208,7 @@ def main() -> None:
     with ProcessPoolExecutor(args.jobs) as pool:
         results = list(tqdm(pool.map(measure_one, jobs), total=len(jobs), unit="measurement", file=sys.stderr))
     failures = failure_rows(results, skills)
-    command = ("`.venv/bin/python benchmarks/variation_sweep.py --skills " + " ".join(args.skills)
-               + f" --variations {args.variations} --episodes {args.episodes} --seed {args.seed}"
-               + (f" --ranges {args.ranges}" if args.ranges != "user" else "")
-               + (f" --name {args.name}" if args.name != "variation_sweep" else "") + "`")
+    command = made_by(__file__)
     text = "\n".join([
         "# Forward-to-goal in randomly drawn variations of the worlds", "",
         f"{args.variations} variations drawn from seed {args.seed}, {args.episodes} episodes of 400 steps per "

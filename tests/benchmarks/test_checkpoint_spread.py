@@ -52,3 +52,14 @@ def test_an_evaluated_actor_file_is_a_candidate_that_acts_as_that_actor(kept_run
         expected = load_actor(path)(torch.from_numpy(obs)[None])[0].numpy()
     np.testing.assert_allclose(skill.policy.act(obs), expected, atol=1e-6)
     assert skill_for(str(kept_run)).version == "kept"
+
+
+def test_a_run_whose_name_holds_a_plus_is_that_run_and_a_shield_after_it_still_applies(kept_run, tmp_path):
+    import shutil
+
+    from variation_sweep import skill_for
+
+    plus = tmp_path / "tuned+rolling"
+    shutil.copytree(kept_run, plus)
+    assert skill_for(str(plus)).version == "tuned+rolling"
+    assert skill_for(f"{plus}+front-clearance").version == "tuned+rolling+front-clearance"
