@@ -11,14 +11,17 @@ every skill:
 - at cruise (planar speed 0.8-1.0 m/s): the share of steps where equation 4 charges its -1 (summed
   angular speeds over 0.09 rad/s), the mean absolute yaw rate and the mean absolute steering;
 - over the episode: the steps equation 4 charges and the steps the car moves (planar speed over
-  ``REST_SPEED``): a car that arrives early and holds still moves on few of its 400 steps;
+  ``REST_SPEED``): a car that arrives early and holds still moves on few of its 400 steps; the charged
+  steps by phase: the launch (moving, before the first cruise step), cruise, and the approach (moving,
+  after the last cruise step), and the mean step-to-step change of the steering while moving;
 - the thesis reward (equations 1-5) per episode.
 
     .venv/bin/python benchmarks/steering_bias.py [--skills forward-to-goal@7 runs/skill/alone-s0 ...] \
-        [--world boundary-free] [--episodes 20] [--out benchmarks/results]
+        [--world boundary-free] [--episodes 20] [--out benchmarks/results] [--name NAME]
 
-A skill is ``primitive@version`` (an export, ``@scripted`` the controller) or a training run's directory.
-Writes ``OUT/steering_bias.md`` and ``.json`` (``steering_bias_WORLD`` for a world other than boundary-free).
+A skill is ``primitive@version`` (an export, ``@scripted`` the controller), a training run's directory or one of
+its actor files (``benchmarks/variation_sweep.skill_for``). Writes ``OUT/NAME.md`` and ``.json`` (default
+``steering_bias``, ``steering_bias_WORLD`` for a world other than boundary-free).
 """
 
 from __future__ import annotations
@@ -28,12 +31,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from skill_report import run_skill
+from command_line import made_by
+from variation_sweep import skill_for
 
 import primitives
 from composer import NullObserver, TaskRunner
 from composer.runner import make_task_env
-from composer.skill import load_skill, parse_skill_ref
 from composer.transfer import transfer_task
 from envs import TIME_STEP
 from envs.frame import yaw_of
@@ -60,11 +63,6 @@ class TickLog(NullObserver):
         self.ticks.append(tick)
 
 
-def skill_of(ref: str):
-    """A training run's best actor (a directory) or ``primitive@version`` (an export, or ``@scripted``)."""
-    return run_skill(ref) if Path(ref).is_dir() else load_skill(*parse_skill_ref(ref))
-
-
 def measure(ref: str, world: str, episodes: int) -> list[dict]:
     """One dict per episode: first steering, cruise statistics and the thesis reward."""
     task = transfer_task(world)
@@ -72,7 +70,7 @@ def measure(ref: str, world: str, episodes: int) -> list[dict]:
     dt = env.unwrapped.physics_substeps * TIME_STEP
     log = TickLog()
     try:
-        runner = TaskRunner(task, [skill_of(ref)], observer=log, env=env)
+        runner = TaskRunner(task, [skill_for(ref)], observer=log, env=env)
         rows = []
         for k in range(episodes):
             result = runner.run_episode(k, k)
@@ -83,12 +81,21 @@ def measure(ref: str, world: str, episodes: int) -> list[dict]:
             yaw_rate = np.r_[0.0, np.diff(heading) / dt]
             eq4 = np.array([t.reward_components.get("angular_velocity", np.nan) for t in log.ticks])
             cruise = (speed >= CRUISE[0]) & (speed <= CRUISE[1])
+            moving, charged = speed > REST_SPEED, eq4 <= -1.0
+            cruising = np.flatnonzero(cruise)
+            first, last = (cruising[0], cruising[-1]) if cruising.size else (len(speed), len(speed))
+            step = np.arange(len(speed))
             rows.append({"skill": ref, "episode": k, "first_steering": float(steer[0]),
                          "cruise_steps": int(cruise.sum()),
                          "cruise_eq4_charged": float(np.mean(eq4[cruise] <= -1.0)) if cruise.any() else np.nan,
                          "cruise_abs_yaw_rate": float(np.mean(np.abs(yaw_rate[cruise]))) if cruise.any() else np.nan,
                          "cruise_abs_steering": float(np.mean(np.abs(steer[cruise]))) if cruise.any() else np.nan,
-                         "eq4_charged_steps": int(np.sum(eq4 <= -1.0)), "moving_steps": int(np.sum(speed > REST_SPEED)),
+                         "eq4_charged_steps": int(np.sum(charged)), "moving_steps": int(np.sum(moving)),
+                         "eq4_charged_launch": int(np.sum(charged & moving & (step < first))),
+                         "eq4_charged_cruise": int(np.sum(charged & cruise)),
+                         "eq4_charged_approach": int(np.sum(charged & moving & (step > last))),
+                         "moving_steering_change": float(np.mean(np.abs(np.diff(steer)[moving[1:]])))
+                         if moving[1:].any() else np.nan,
                          "thesis_reward": float(result.reward)})
         return rows
     finally:
@@ -103,6 +110,9 @@ def summary(rows: list[dict], scripted_first: np.ndarray) -> list[str]:
             f"{np.nanmean([r['cruise_abs_yaw_rate'] for r in rows]):.3f}",
             f"{np.nanmean([r['cruise_abs_steering'] for r in rows]):.3f}",
             f"{np.mean([r['eq4_charged_steps'] for r in rows]):.0f}",
+            " / ".join(f"{np.mean([r[f'eq4_charged_{phase}'] for r in rows]):.0f}"
+                       for phase in ("launch", "cruise", "approach")),
+            f"{np.nanmean([r['moving_steering_change'] for r in rows]):.3f}",
             f"{np.mean([r['moving_steps'] for r in rows]):.0f}",
             f"{np.mean([r['thesis_reward'] for r in rows]):.1f}"]
 
@@ -113,20 +123,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--world", default="boundary-free")
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
+    parser.add_argument("--name", default=None, help="the results' file name (default: steering_bias[_WORLD])")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     rows = {ref: measure(ref, args.world, args.episodes) for ref in ["forward-to-goal@scripted", *args.skills]}
     scripted_first = np.array([r["first_steering"] for r in rows["forward-to-goal@scripted"]])
     header = ["skill", "steering at step 0", "minus the controller's, mean", "cruise steps charged by eq 4",
               "cruise mean abs yaw rate (rad/s)", "cruise mean abs steering", "steps charged by eq 4",
-              "steps moving", "thesis reward"]
+              "of them launch / cruise / approach", "steering change per step, moving", "steps moving",
+              "thesis reward"]
     table = [summary(r, scripted_first) for r in rows.values()]
     text = "\n".join([
         "# Steering at rest and heading at cruise: where equation 4 is lost", "",
-        f"`.venv/bin/python benchmarks/steering_bias.py --skills {' '.join(args.skills)} --world {args.world} "
-        f"--episodes {args.episodes}`: episode k reset with seed k for every skill; cruise = planar speed "
-        f"{CRUISE[0]}-{CRUISE[1]} m/s.", "", markdown_table(header, table), ""])
-    name = "steering_bias" if args.world == "boundary-free" else f"steering_bias_{args.world}"
+        f"{made_by(__file__, argv)}: episode k reset with seed k for every skill; cruise = planar speed "
+        f"{CRUISE[0]}-{CRUISE[1]} m/s; launch = moving before the first cruise step, approach = moving after the "
+        "last.", "", markdown_table(header, table), ""])
+    name = args.name or ("steering_bias" if args.world == "boundary-free" else f"steering_bias_{args.world}")
     atomic_write_json(args.out / f"{name}.json", {"world": args.world, "rows": rows})
     atomic_write_text(args.out / f"{name}.md", text)
     print(text)
