@@ -130,7 +130,13 @@ class ArriveObjective(Objective):
       rather than its step at 0.09 rad/s. ``angular_term = "thesis"`` keeps equation 4 itself (-1 above
       ``angular_threshold`` on the summed angular speeds): with (3) paying for the speed target, standing
       still at the start costs -2 a step on (3), so the trap above is gone, and the actor is charged for the
-      rolling that its steering corrections cause, which the thesis's measure charges.
+      rolling that its steering corrections cause, which the thesis's measure charges. Before the action shield,
+      two seeds in five drove into a wall before their goal with it. With the shield (5 seeds) none did, and
+      it charged the chassis's rocking as the car slows for its goal, where the lowest seeds lose the thesis
+      reward (their worst seed's 223.7 in boundary-free became 236.9); but one seed then drove 0.6 m past its
+      goal in a drawn variation (a 0.77 rad start offset, no side walls; a hard stop pitches the chassis,
+      as the term charges any rocking), so the tuned preset keeps the yaw-rate ramp
+      (``benchmarks/results/forward_to_goal_skill_v39.md``, ``variation_sweep_v39.md``).
       ``speed_tolerance`` (off by default): a charge on abs(v - v*) keeps its full slope down to a zero error,
       so a correction of a centimetre a second pays as much per unit as one of a metre; Huber's charge is
       quadratic below t, so the correction shrinks with the error. Tried against one seed's rocking on the goal
