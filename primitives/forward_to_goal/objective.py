@@ -118,8 +118,10 @@ class ArriveObjective(Objective):
       raised the thesis reward in boundary-free, and one seed drove into a wall 3 m before its goal in 3 of 10
       episodes, as the wall's stop below ran on the same time. With the wall's stop on 0.6 s
       (``wall_approach_time``) no seed touched that wall, but one arrived in 90% of the training world's episodes
-      and the mean did not rise, so the tuned preset keeps 0.6 s for both
-      (``benchmarks/results/forward_to_goal_skill.md``).
+      and the mean did not rise, so the tuned preset kept 0.6 s for both (its walls are on 0.5 s since the shield)
+      (``benchmarks/results/forward_to_goal_skill.md``). A gentler 0.9 s (5 seeds, walls kept at 0.5 s) raised
+      the worst seed in every unseen world but not the mean, and one seed missed its goal in two drawn
+      variations (``forward_to_goal_skill_v42.md``, ``variation_sweep_v42.md``).
     - (4): the thesis's threshold of 0.09 rad/s on the summed angular speeds is crossed by the
       chassis's pitch whenever the car accelerates, so the term is -1 on almost every moving step and
       cancels the speed term: standing still was the learners' trap. Only turning (yaw) costs here.
@@ -135,8 +137,11 @@ class ArriveObjective(Objective):
       it charged the chassis's rocking as the car slows for its goal, where the lowest seeds lose the thesis
       reward (their worst seed's 223.7 in boundary-free became 236.9); but one seed then drove 0.6 m past its
       goal in a drawn variation (a 0.77 rad start offset, no side walls; a hard stop pitches the chassis,
-      as the term charges any rocking), so the tuned preset keeps the yaw-rate ramp
-      (``benchmarks/results/forward_to_goal_skill_v39.md``, ``variation_sweep_v39.md``).
+      as the term charges any rocking). With a gentler stop as well (``approach_time`` 0.9 s, 5 seeds) that seed
+      arrived there, but another did not set off for a goal 1 m ahead and arrived in 68% of the training
+      world's episodes (the term charges the launch's pitch too), so the tuned preset keeps the yaw-rate ramp
+      (``benchmarks/results/forward_to_goal_skill_v39.md``, ``variation_sweep_v39.md``,
+      ``forward_to_goal_skill_v41.md``).
       ``speed_tolerance`` (off by default): a charge on abs(v - v*) keeps its full slope down to a zero error,
       so a correction of a centimetre a second pays as much per unit as one of a metre; Huber's charge is
       quadratic below t, so the correction shrinks with the error. Tried against one seed's rocking on the goal
