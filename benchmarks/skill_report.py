@@ -217,7 +217,7 @@ def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, job
             for label, (world, var) in cases().items():
                 if label in EVERY_GROUP or name in measured:
                     work.append((str(run), label, world, var, count(name, label)))
-    stored = json.loads(cache.read_text()) if cache is not None and cache.is_file() else {}
+    stored = _current(json.loads(cache.read_text())) if cache is not None and cache.is_file() else {}
     todo = [job for job in work if _cache_key(job) not in stored]
     with ProcessPoolExecutor(jobs) as pool:
         for job, result in zip(todo, pool.map(evaluate_one, todo), strict=True):
@@ -229,12 +229,33 @@ def gather(groups: dict[str, list[Path]], episodes: int, side_episodes: int, job
 
 def _cache_key(job: tuple) -> str:
     run_dir, label, world, variations, episodes = job
-    # a retrained or reselected run is new (its actor changed), and so is a changed scripted controller
-    if run_dir:
-        when = hashlib.sha256(RunLayout(Path(run_dir)).best_actor.read_bytes()).hexdigest()[:16]
-    else:
-        when = _scripted_fingerprint()
-    return json.dumps([run_dir or "scripted", label, world, variations, episodes, when], sort_keys=True)
+    return json.dumps([run_dir or "scripted", label, world, variations, episodes, _fingerprint(run_dir)],
+                      sort_keys=True)
+
+
+def _fingerprint(run_dir: str | None) -> str | None:
+    """Its best actor's hash (None once the run is gone), or the scripted controller's source's.
+
+    A retrained or reselected run is new (its actor changed), and so is a changed scripted controller.
+    """
+    if not run_dir:
+        return _scripted_fingerprint()
+    actor = RunLayout(Path(run_dir)).best_actor
+    return hashlib.sha256(actor.read_bytes()).hexdigest()[:16] if actor.is_file() else None
+
+
+def _current(stored: dict) -> dict:
+    """The cached results whose run still exists with the same actor (and the current controller's)."""
+    fingerprints: dict[str, str | None] = {}
+    kept = {}
+    for key, result in stored.items():
+        run, *_, when = json.loads(key)
+        run_dir = None if run == "scripted" else run
+        if run not in fingerprints:
+            fingerprints[run] = _fingerprint(run_dir)
+        if fingerprints[run] == when:
+            kept[key] = result
+    return kept
 
 
 def _scripted_fingerprint() -> str:

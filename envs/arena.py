@@ -24,7 +24,8 @@ class Arena:
     """A PyBullet client of its own holding one world, settled once and restored at every reset.
 
     The walls are a fixed world's walls as one static compound body, or, for a world distribution
-    (``movable_walls``), four boxes that ``MovableWalls.place`` moves at each reset.
+    (``movable_walls``), four boxes that ``MovableWalls.place`` moves at each reset (seven with
+    ``side_openings``: a side wall's far part and a branch's two walls).
 
     Attributes:
         client: the PyBullet client (DIRECT mode).
@@ -35,7 +36,8 @@ class Arena:
         goal_marker: the goal disc's body id (visual only).
     """
 
-    def __init__(self, walls: tuple[Wall, ...], *, movable_walls: bool, goal_radius: float) -> None:
+    def __init__(self, walls: tuple[Wall, ...], *, movable_walls: bool, goal_radius: float,
+                 side_openings: bool = False) -> None:
         self.client = p = connect()
         p.setGravity(0, 0, -9.81)
         p.setTimeStep(TIME_STEP)
@@ -44,7 +46,7 @@ class Arena:
         p.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
         self.car = Racecar(p)
         self.ground = p.loadURDF("plane.urdf")
-        self.movable_walls = MovableWalls(p) if movable_walls else None
+        self.movable_walls = MovableWalls(p, openings=side_openings) if movable_walls else None
         self.walls = add_walls(p, walls)
         self._wall_bodies = frozenset(
             self.movable_walls.bodies if self.movable_walls else (() if self.walls is None else (self.walls,))

@@ -158,7 +158,8 @@ class DiffDriveEnv(gym.Env):
         self.action_space = action_space()
         self.observation_space = observation_space()
 
-        self.arena = Arena(self.world.walls, movable_walls=self.distribution is not None, goal_radius=goal_radius)
+        self.arena = Arena(self.world.walls, movable_walls=self.distribution is not None, goal_radius=goal_radius,
+                           side_openings=getattr(self.distribution, "side_openings", False))
         """The physics world: the PyBullet client, the car, the walls and the goal marker."""
         self.car = self.arena.car
         p = self.arena.client

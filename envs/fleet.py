@@ -53,7 +53,8 @@ class Fleet:
         origins: ``(num_cars, 3)`` world position of each arena's origin.
     """
 
-    def __init__(self, num_cars: int, walls: tuple[Wall, ...], *, movable_walls: bool) -> None:
+    def __init__(self, num_cars: int, walls: tuple[Wall, ...], *, movable_walls: bool,
+                 side_openings: bool = False) -> None:
         if num_cars < 1:
             raise ValueError(f"a fleet needs at least one car, got num_cars={num_cars}")
         self.client = p = connect()
@@ -67,7 +68,7 @@ class Fleet:
         self.cars = [Racecar(p, o, shared_visuals=True) for o in xy]
         for origin in self.origins:
             p.loadURDF("plane.urdf", origin.tolist())
-        self.movable_walls = [MovableWalls(p, o) for o in xy] if movable_walls else None
+        self.movable_walls = [MovableWalls(p, o, side_openings) for o in xy] if movable_walls else None
         fixed = [add_walls(p, walls, o) for o in xy] if not movable_walls else [None] * num_cars
         self._walls = [tuple(w.bodies) for w in self.movable_walls] if movable_walls else [
             () if body is None else (body,) for body in fixed]

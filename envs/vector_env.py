@@ -119,7 +119,8 @@ class DiffDriveVectorEnv(VectorEnv):
         self.physics_substeps = physics_substeps
         self.max_episode_steps = max_episode_steps
 
-        self.fleet = Fleet(num_envs, self.world.walls, movable_walls=self.distribution is not None)
+        self.fleet = Fleet(num_envs, self.world.walls, movable_walls=self.distribution is not None,
+                           side_openings=getattr(self.distribution, "side_openings", False))
         """The PyBullet world of all cars."""
         for lidar in self.fleet.lidars:
             lidar.noise_std, lidar.dropout = lidar_noise_std, lidar_dropout

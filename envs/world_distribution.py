@@ -65,6 +65,8 @@ class EpisodeLayout:
         command: the maneuver's goal (radians of heading change, or metres).
         start_speed: m/s forward along the nose at the start.
         start_yaw_rate: rad/s the base turns at the start (counter-clockwise positive).
+        opening: ``(side, near, far)``: one side wall (side -1 left, +1 right) opens from world y ``near`` to
+            ``far`` into a branch corridor as wide, walled on both sides; None: no opening.
     """
 
     half_width: float
@@ -82,6 +84,7 @@ class EpisodeLayout:
     command: float = 0.0
     start_speed: float = 0.0
     start_yaw_rate: float = 0.0
+    opening: tuple[int, float, float] | None = None
 
     @property
     def blocked(self) -> bool:
@@ -136,6 +139,13 @@ class WorldDistribution:
     """m/s forward along the nose at a rolling start"""
     start_yaw_rate: Range = (-0.3, 0.3)
     """rad/s the base turns at a rolling start"""
+    side_opening: float = 0.0
+    """probability that, where the side walls stand, one of them (left or right, even odds) opens into a side
+    branch, as at a junction of the compound tasks (``opening_near``, ``opening_width``)"""
+    opening_near: Range = (0.5, 6.0)
+    """metres from the start to the opening's near edge, along the corridor"""
+    opening_width: Range = (1.2, 3.0)
+    """metres the opening spans along the corridor (the branch's width)"""
     tags: tuple[str, ...] = field(default=("train",))
 
     CLEARANCE = 0.35
@@ -155,7 +165,9 @@ class WorldDistribution:
         _check_range(owner, "wheel_friction", self.wheel_friction, 0.05)
         _check_range(owner, "start_speed", self.start_speed, 0.0, 1.0)
         _check_range(owner, "start_yaw_rate", self.start_yaw_rate, -1.0, 1.0)
-        for name in ("side_walls", "back_wall", "front_wall", "blocked", "rolling_start"):
+        _check_range(owner, "opening_near", self.opening_near, 0.0)
+        _check_range(owner, "opening_width", self.opening_width, 0.5)
+        for name in ("side_walls", "back_wall", "front_wall", "blocked", "rolling_start", "side_opening"):
             _check_probability(owner, name, getattr(self, name))
         if not (math.isfinite(self.yaw_jitter) and 0.0 <= self.yaw_jitter < math.pi / 2):
             raise ValueError(f"{owner}: yaw_jitter must be in [0, pi/2) radians, got {self.yaw_jitter}")
@@ -164,11 +176,16 @@ class WorldDistribution:
         """A copy with some fields replaced; unknown names are refused with the known ones."""
         return replace_fields(self, "world distribution", overrides)
 
+    @property
+    def side_openings(self) -> bool:
+        """Whether a layout may open a side wall (its arena then needs the branch's walls)."""
+        return self.side_opening > 0.0
+
     def sample(self, rng: np.random.Generator) -> EpisodeLayout:
         """One episode's layout, drawn from ``rng`` (a fixed number of draws per distribution, in the same order).
 
-        A distribution with rolling starts draws three more numbers after the 13 of one without, so that the
-        streams of distributions without them stay as they were.
+        A distribution with rolling starts draws three more numbers after the 13 of one without, and one with
+        side openings four more after those, so that the streams of distributions without them stay as they were.
         """
         u = rng.uniform(size=13)  # the 13th, ``blocked``'s, came last so that earlier runs' streams stay as they were
 
@@ -194,11 +211,18 @@ class WorldDistribution:
             rolling, v, w = rng.uniform(size=3)
             if rolling < self.rolling_start:
                 speed, yaw_rate = pick(self.start_speed, v), pick(self.start_yaw_rate, w)
+        opening = None
+        if self.side_openings:
+            opens, side, near, width = rng.uniform(size=4)
+            if side_walls and opens < self.side_opening:
+                y = pick(self.opening_near, near)
+                opening = (-1 if side < 0.5 else 1, y, y + pick(self.opening_width, width))
         return EpisodeLayout(
             half_width=half_width, side_walls=side_walls, back_wall=back_wall, front_wall=front_wall,
             start=(start_x, 0.0), yaw=yaw, goal=goal,
             lidar_noise_std=pick(self.lidar_noise_std, u[9]), lidar_dropout=pick(self.lidar_dropout, u[10]),
             wheel_friction=pick(self.wheel_friction, u[11]), start_speed=speed, start_yaw_rate=yaw_rate,
+            opening=opening,
         )
 
 
@@ -212,9 +236,13 @@ _PARKED = 500.0  # an absent wall stands this far away, beyond the lidar's 8 m
 
 
 class MovableWalls:
-    """Four static boxes (left, right, back, front) placed anew at each reset to realise a layout."""
+    """Static boxes placed anew at each reset to realise a layout.
 
-    def __init__(self, client, origin: tuple[float, float] = (0.0, 0.0)) -> None:
+    Left, right, back and front walls, and with ``openings`` three more for a layout's ``opening``: the
+    opened side wall's part past the opening and the branch's two walls.
+    """
+
+    def __init__(self, client, origin: tuple[float, float] = (0.0, 0.0), openings: bool = False) -> None:
         self._p = client
         self._origin = origin
         """World (x, y) of the arena's own origin: every position below is relative to it."""
@@ -222,6 +250,7 @@ class MovableWalls:
         color = [0.55, 0.55, 0.6, 1]
         side = [_THICK, _SIDE_HALF_LENGTH, _HEIGHT / 2]
         cross = [_CROSS_HALF_WIDTH, _THICK, _HEIGHT / 2]
+        shapes = (side, side, cross, cross) + ((side, cross, cross) if openings else ())
         self.bodies = tuple(
             client.createMultiBody(
                 0,
@@ -229,7 +258,7 @@ class MovableWalls:
                 client.createVisualShape(client.GEOM_BOX, halfExtents=half, rgbaColor=color),
                 [ox + _PARKED + 20.0 * i, oy + _PARKED, _HEIGHT / 2],
             )
-            for i, half in enumerate((side, side, cross, cross))
+            for i, half in enumerate(shapes)
         )
 
     def place(self, layout: EpisodeLayout) -> None:
@@ -242,8 +271,17 @@ class MovableWalls:
             (0.0, -layout.back_gap - _THICK) if layout.back_wall else None,
             (0.0, layout.front_wall + _THICK) if layout.front_wall is not None else None,
         ]
+        if layout.opening is not None:
+            if len(self.bodies) < 7:
+                raise ValueError("this layout opens a side wall; the arena's walls were made without openings "
+                                 "(MovableWalls(openings=True))")
+            side, near, far = layout.opening
+            branch_x = side * (layout.half_width + _CROSS_HALF_WIDTH)
+            where[0 if side < 0 else 1] = (side * w, near - _SIDE_HALF_LENGTH)  # the wall up to the opening
+            where += [(side * w, far + _SIDE_HALF_LENGTH), (branch_x, near - _THICK), (branch_x, far + _THICK)]
         ox, oy = self._origin
-        for i, (body, xy) in enumerate(zip(self.bodies, where, strict=True)):
+        for i, body in enumerate(self.bodies):
+            xy = where[i] if i < len(where) else None
             x, y = xy if xy is not None else (_PARKED + 20.0 * i, _PARKED)
             self._p.resetBasePositionAndOrientation(body, [ox + x, oy + y, z], [0, 0, 0, 1])
 
@@ -287,6 +325,11 @@ class MixedDistribution:
             raise ValueError(f"mixed distribution {self.name!r}: parts must be (distribution, weight > 0) pairs, "
                              f"got weights {weights}")
 
+    @property
+    def side_openings(self) -> bool:
+        """Whether any part may open a side wall."""
+        return any(getattr(part, "side_openings", False) for part, _ in self.parts)
+
     def with_overrides(self, **overrides) -> MixedDistribution:
         """A copy with the same fields replaced in every part (each part refuses names it does not know)."""
         parts = tuple((part.with_overrides(**overrides), weight) for part, weight in self.parts)
@@ -326,6 +369,12 @@ VARIED_BLOCKED_ROLLING = replace(
     "turning at up to 0.3 rad/s, as a composed task hands over to forward-to-goal after a turn or a stop.",
 )
 
+VARIED_BLOCKED_JUNCTION = replace(
+    VARIED_BLOCKED_ROLLING, name="varied-blocked-junction", side_opening=0.3,
+    description=VARIED_BLOCKED_ROLLING.description + " Where the side walls stand, 30% of the episodes open one of "
+    "them into a side branch 1.2-3 m wide, 0.5-6 m ahead of the start, as at the compound tasks' junctions.",
+)
+
 VARIED_BLOCKED_CLOSE = MixedDistribution(
     name="varied-blocked-close", parts=((VARIED_BLOCKED_35, 0.85), (BLOCKED_CLOSE, 0.15)),
     description=VARIED_BLOCKED_35.description + " In another 15%, a narrow corridor, a heading up to 0.8 rad off "
@@ -334,7 +383,7 @@ VARIED_BLOCKED_CLOSE = MixedDistribution(
 
 WORLD_DISTRIBUTIONS: dict[str, WorldDistribution | MixedDistribution] = {
     d.name: d for d in (VARIED, VARIED_BLOCKED, VARIED_BLOCKED_35, VARIED_BLOCKED_CONE, BLOCKED_CLOSE,
-                         VARIED_BLOCKED_CLOSE, VARIED_BLOCKED_WIDE, VARIED_BLOCKED_ROLLING)
+                         VARIED_BLOCKED_CLOSE, VARIED_BLOCKED_WIDE, VARIED_BLOCKED_ROLLING, VARIED_BLOCKED_JUNCTION)
 }
 """Every world distribution by name (primitives add theirs with ``register_world_distribution``)."""
 

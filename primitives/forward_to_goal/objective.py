@@ -12,8 +12,9 @@ from primitives.outcome import REST_SPEED
 ANGULAR_THRESHOLD = 0.09
 """rad/s: above this summed |angular velocity| the angular component is -1 (equation 4)."""
 
-ANGULAR_TERMS = ("yaw-ramp", "thesis")
-"""``ArriveObjective.angular_term``: its ramp on the yaw rate (and tilt), or equation 4 as the thesis has it."""
+ANGULAR_TERMS = ("yaw-ramp", "thesis", "thesis-approach")
+"""``ArriveObjective.angular_term``: its ramp on the yaw rate (and tilt), equation 4 as the thesis has it, or
+equation 4 on the goal's approach only (where the speed target v* slows for the goal) and the ramp elsewhere."""
 
 
 @dataclass
@@ -92,6 +93,7 @@ class ArriveObjective(Objective):
     | ``reward_linear_velocity``  | (3)      | 2 - 4 h(abs(v - v*)) / top speed, clipped          | [-2, 2]      |
     | ``reward_angular_velocity`` | (4)      | 1 - abs(yaw rate) / s_yaw - tilt / s_tilt, clipped | [-1, 1]      |
     |                             | (4) same | with ``angular_term = "thesis"``: equation 4       | [-1, 1]      |
+    |                             | (4)      | ``"thesis-approach"``: (4) where d < T x top speed | [-1, 1]      |
     | ``reward_effort``           | new      | -w (throttle^2 + steering^2 / 4) - k abs(steering)  | [-1.25 w - k, 0] |
     | ``reward_arrival``          | new      | b (1 - d / r)^p at rest within r, else 0           | [0, b]       |
     | ``reward_crash``            | new      | -``collision_penalty`` on the step of a collision  | [-c, 0]      |
@@ -139,9 +141,13 @@ class ArriveObjective(Objective):
       goal in a drawn variation (a 0.77 rad start offset, no side walls; a hard stop pitches the chassis,
       as the term charges any rocking). With a gentler stop as well (``approach_time`` 0.9 s, 5 seeds) that seed
       arrived there, but another did not set off for a goal 1 m ahead and arrived in 68% of the training
-      world's episodes (the term charges the launch's pitch too), so the tuned preset keeps the yaw-rate ramp
-      (``benchmarks/results/forward_to_goal_skill_v39.md``, ``variation_sweep_v39.md``,
-      ``forward_to_goal_skill_v41.md``).
+      world's episodes (the term charges the launch's pitch too). ``"thesis-approach"`` charges equation 4 only
+      within ``approach_time`` x top speed of the goal, where the car slows, and the launch and cruise by the ramp:
+      with the 0.9 s stop (5 seeds) every seed arrived in every world, held-out case and drawn variation, but two
+      seeds failed compound tasks (one stopped where a side branch opens, one short of a lane change's goal), so
+      the tuned preset keeps the yaw-rate ramp (``benchmarks/results/forward_to_goal_skill_v39.md``,
+      ``variation_sweep_v39.md``, ``forward_to_goal_skill_v41.md``, ``forward_to_goal_skill_v43.md``,
+      ``candidate_tasks_v43.md``).
       ``speed_tolerance`` (off by default): a charge on abs(v - v*) keeps its full slope down to a zero error,
       so a correction of a centimetre a second pays as much per unit as one of a metre; Huber's charge is
       quadratic below t, so the correction shrinks with the error. Tried against one seed's rocking on the goal
@@ -223,7 +229,8 @@ class ArriveObjective(Objective):
         elif tolerance > 0.0:
             error -= 0.5 * tolerance
         linear = min(2.0, max(-2.0, 2.0 - 4.0 * error))
-        if self.angular_term == "thesis":
+        on_approach = distance < self.approach_time * s.top_speed
+        if self.angular_term == "thesis" or (self.angular_term == "thesis-approach" and on_approach):
             spin = float(abs(s.angular_velocity).sum())
             angular = -1.0 if spin > self.angular_threshold else 1.0 - spin
         else:

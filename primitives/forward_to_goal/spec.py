@@ -51,7 +51,8 @@ SPEC = register_primitive(
         baseline=GoalSeekingController,
         measure=ForwardToGoalObjective,
         extra_worlds=("varied", "varied-blocked", "varied-blocked-35", "varied-blocked-cone", "blocked-close",
-                      "varied-blocked-close", "varied-blocked-wide", "varied-blocked-rolling"),
+                      "varied-blocked-close", "varied-blocked-wide", "varied-blocked-rolling",
+                      "varied-blocked-junction"),
         sensor=LIDAR_SENSOR,
     )
 )

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from skill_report import blocked_episodes, learning_rows, reachable_arrive_rates
+from skill_report import _cache_key, _current, blocked_episodes, learning_rows, reachable_arrive_rates
 
 from primitives import get_spec
 from primitives.learners import resolve_config, train
@@ -45,3 +45,19 @@ def test_arrive_rates_leave_the_blocked_episodes_out(blocked_run):
     row = learning_rows("tiny", [blocked_run])[0]
     assert row[:3] == ["tiny", "blocked", "200"]
     assert row[5] == "never" or int(row[5]) in (100, 200)
+
+
+def test_the_cache_forgets_results_of_runs_that_are_gone_or_whose_actor_changed(blocked_run, tmp_path):
+    import shutil
+
+    moved = tmp_path / "moved"
+    shutil.copytree(blocked_run, moved)
+    jobs = {name: (str(run), "training", "training", {}, 3) for name, run in (("kept", blocked_run), ("moved", moved))}
+    stored = {_cache_key(job): {"name": name} for name, job in jobs.items()}
+    stored[_cache_key((None, "training", "training", {}, 3))] = {"name": "scripted"}
+    assert sorted(r["name"] for r in _current(stored).values()) == ["kept", "moved", "scripted"]
+    best = RunLayout(moved).best_actor
+    best.write_bytes(best.read_bytes() + b"retrained")
+    assert sorted(r["name"] for r in _current(stored).values()) == ["kept", "scripted"]
+    shutil.rmtree(moved)
+    assert sorted(r["name"] for r in _current(stored).values()) == ["kept", "scripted"]

@@ -33,16 +33,17 @@ def _single_rollout(world, seed, steps, episodes=1):
     return np.array(observations)
 
 
-@pytest.mark.parametrize("world", ["training", "varied-blocked-35"])
-def test_the_car_of_arena_0_follows_the_single_car_env_bit_for_bit(world):
+@pytest.mark.parametrize(("world", "seed"), [("training", 11), ("varied-blocked-35", 11),
+                                             ("varied-blocked-junction", 3)])  # seed 3 opens a side wall
+def test_the_car_of_arena_0_follows_the_single_car_env_bit_for_bit(world, seed):
     venv = make_vector_env(3, world, **ARRIVE)
-    obs, _ = venv.reset(seed=11)
+    obs, _ = venv.reset(seed=seed)
     trajectory = [obs[0]]
     for _ in range(120):
         obs, *_ = venv.step(CONTROLLER.act(obs))
         trajectory.append(obs[0])
     venv.close()
-    np.testing.assert_array_equal(np.array(trajectory), _single_rollout(world, 11, 120))
+    np.testing.assert_array_equal(np.array(trajectory), _single_rollout(world, seed, 120))
 
 
 def test_every_car_starts_where_the_single_car_env_with_its_seed_starts():

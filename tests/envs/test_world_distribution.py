@@ -227,3 +227,48 @@ def test_a_fixed_world_starts_rolling_when_varied_so_and_refuses_a_bad_speed():
         apply_variations("continuous-path", {"start_speed": "fast"})
     with pytest.raises(ValueError, match=r"start_speed must be in \[0, 1\] m/s"):
         apply_variations("continuous-path", {"start_speed": 3.0})
+
+
+def test_side_openings_draw_after_everything_else_and_open_only_standing_side_walls():
+    from dataclasses import replace
+
+    from envs.world_distribution import VARIED_BLOCKED_JUNCTION, VARIED_BLOCKED_ROLLING
+
+    layouts = [VARIED_BLOCKED_JUNCTION.sample(np.random.default_rng(seed)) for seed in range(400)]
+    for seed, layout in enumerate(layouts[:30]):  # the rolling distribution's layout, an opening added
+        assert replace(layout, opening=None) == VARIED_BLOCKED_ROLLING.sample(np.random.default_rng(seed))
+    opened = [lay for lay in layouts if lay.opening is not None]
+    assert all(lay.side_walls for lay in opened)
+    assert 0.2 < len(opened) / sum(lay.side_walls for lay in layouts) < 0.4
+    assert {lay.opening[0] for lay in opened} == {-1, 1}
+    assert all(0.5 <= near <= 6.0 and 1.2 <= far - near <= 3.0 for _, near, far in (lay.opening for lay in opened))
+    assert not VARIED_BLOCKED_ROLLING.side_openings and VARIED_BLOCKED_JUNCTION.side_openings
+    with pytest.raises(ValueError, match="side_opening must be a probability"):
+        WorldDistribution("bad", "", side_opening=1.5)
+
+
+def test_an_opening_leaves_a_gap_in_its_side_wall_with_a_branch_walled_on_both_sides():
+    env = make_env("varied-blocked-junction")
+    env.reset(seed=3)
+    side, near, far = env.layout.opening
+    inner = env.layout.half_width
+    boxes = env.arena.wall_boxes()
+    along_side = [(c, h) for c, h in boxes if abs(c[0] - side * (inner + 0.05)) < 1e-6 and h[1] > 1.0]
+    assert len(along_side) == 2  # the side wall before the opening and after it
+    spans = sorted((c[1] - h[1], c[1] + h[1]) for c, h in along_side)
+    assert spans[0][1] == pytest.approx(near) and spans[1][0] == pytest.approx(far)
+    branch = [(c, h) for c, h in boxes if side * (c[0] - h[0] * side) >= inner - 1e-6 and h[0] > 1.0]
+    faces = sorted(c[1] + (h[1] if c[1] < near else -h[1]) for c, h in branch)
+    assert faces == pytest.approx([near, far])
+    np.testing.assert_array_equal(_rollout(env, 3), _rollout(env, 3))
+    env.close()
+
+
+def test_walls_made_without_openings_refuse_a_layout_with_one():
+    from dataclasses import replace
+
+    env = make_env("varied-blocked-rolling")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="made without openings"):
+        env.arena.movable_walls.place(replace(env.layout, side_walls=True, opening=(1, 1.0, 2.5)))
+    env.close()

@@ -318,8 +318,20 @@ def test_the_thesis_angular_term_is_equation_4_inside_the_arrive_objective():
     assert thesis.reward(rocking)[1]["angular_velocity"] == -1.0  # 0.17 rad/s summed is over 0.09
     for s in (calm, rocking):
         assert thesis.reward(s)[1]["angular_velocity"] == ForwardToGoalObjective().reward(s)[1]["angular_velocity"]
-    with pytest.raises(ValueError, match="yaw-ramp, thesis"):
+    with pytest.raises(ValueError, match="yaw-ramp, thesis, thesis-approach"):
         ArriveObjective(angular_term="pitch")
     env = make_env("training", reward="arrive", angular_term="thesis")
     assert env.objective.angular_term == "thesis"
     env.close()
+
+
+def test_the_approach_only_angular_term_charges_rocking_near_the_goal_and_ramps_the_yaw_rate_elsewhere():
+    objective = ArriveObjective(angular_term="thesis-approach", approach_time=0.9, yaw_rate_scale=0.1)
+    ramp = ArriveObjective(approach_time=0.9, yaw_rate_scale=0.1)
+    launching = _situation(position=(0.0, 1.0), velocity=(0.0, 0.3), tilt=(0.2, 0.0), yaw_rate=0.01)
+    braking = _situation(position=(0.0, 3.3), velocity=(0.0, 0.5), tilt=(0.2, 0.0), yaw_rate=0.01)
+    assert objective.reward(launching)[1]["angular_velocity"] == pytest.approx(0.9)  # 3 m out: the yaw ramp
+    assert ramp.reward(braking)[1]["angular_velocity"] == pytest.approx(0.9)
+    assert objective.reward(braking)[1]["angular_velocity"] == -1.0  # 0.7 m out, within 0.9 s: equation 4
+    calm = _situation(position=(0.0, 3.95), reached=True, tilt=(0.01, 0.0), yaw_rate=0.02)
+    assert objective.reward(calm)[1]["angular_velocity"] == pytest.approx(1.0 - 0.03)
