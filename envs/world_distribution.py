@@ -5,9 +5,10 @@ reset draws a new one from the reset's seed. It covers the family the thesis's f
 (a corridor with or without side, back and front walls, a goal ahead) and widens every parameter,
 so a primitive cannot learn one world's cues (where the front wall stops it) instead of the goal.
 
-Walls are four long boxes made once per env (left, right, back, front) and moved into place at each
-reset; an absent wall is parked far outside the lidar's range. Every draw comes from the env's
-``np_random`` in a fixed order, so an episode depends only on its reset seed and actions.
+Walls are four long boxes made once per env (left, right, back, front), three more where a distribution opens
+side branches, and moved into place at each reset; an absent wall is parked far outside the lidar's range.
+Every draw comes from the env's ``np_random`` in a fixed order, so an episode depends only on its reset seed
+and actions.
 """
 
 from __future__ import annotations
