@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from command_line import made_by
 from matplotlib.figure import Figure
 from skill_report import THESIS_TABLE_5, run_skill
 
@@ -79,7 +80,7 @@ def table(rows: list[dict], episodes: int, command: str) -> str:
     bars = ", ".join(f"{w} {v}" for w, v in THESIS_TABLE_5.items())
     return (f"# The thesis reward from one set of episodes to the next\n\n{sets} disjoint sets of {episodes} "
             f"episodes of 400 steps per skill and world (set k: episode seeds {episodes}k to {episodes}k + "
-            f"{episodes - 1}), guard off. Table 5: {bars}. Made by `{command}`.\n\n"
+            f"{episodes - 1}), guard off. Table 5: {bars}. Made by {command}.\n\n"
             + markdown_table(["Skill", "World", "Set means", "Mean", "Standard error of a set's mean",
                               "Episode std", "Sets at or over table 5", "Corr(episode reward, eq 4 sum)",
                               "Arrived"], body) + "\n")
@@ -122,9 +123,7 @@ def main() -> None:
     with ProcessPoolExecutor(args.jobs) as pool:
         results = list(pool.map(measure_set, jobs))
     rows = summaries(results)
-    command = (f".venv/bin/python benchmarks/thesis_reward_spread.py {' '.join(args.skills)} --worlds "
-               f"{' '.join(args.worlds)} --episodes {args.episodes} --sets {args.sets} --name {args.name}")
-    text = table(rows, args.episodes, command)
+    text = table(rows, args.episodes, made_by(__file__))
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(args.out / f"{args.name}.md", text)
     atomic_write_json(args.out / f"{args.name}.json", {"episodes": args.episodes, "rows": rows, "sets": results})

@@ -229,8 +229,8 @@ class ArriveObjective(Objective):
         elif tolerance > 0.0:
             error -= 0.5 * tolerance
         linear = min(2.0, max(-2.0, 2.0 - 4.0 * error))
-        on_approach = distance < self.approach_time * s.top_speed
-        if self.angular_term == "thesis" or (self.angular_term == "thesis-approach" and on_approach):
+        on_approach = self.angular_term == "thesis-approach" and distance < self.approach_time * s.top_speed
+        if self.angular_term == "thesis" or on_approach:
             spin = float(abs(s.angular_velocity).sum())
             angular = -1.0 if spin > self.angular_threshold else 1.0 - spin
         else:
