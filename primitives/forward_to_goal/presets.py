@@ -73,7 +73,12 @@ TUNED_TD3 = THESIS_TD3.replace(
   transitions stay in the replay buffer as prior data: half of every batch is drawn from them
   (RLPD's symmetric sampling, ``prior_fraction``), and the actor is pulled toward the controller's own
   noise-free action on them (TD3+BC's term with its alpha of 2.5, ``prior_bc_weight`` 0.4): without it,
-  2 of 5 seeds drove into a wall before the goal and 2 arrived in only 50-70% of the training worlds;
+  2 of 5 seeds drove into a wall before the goal and 2 arrived in only 50-70% of the training worlds. Seeds
+  that clone the controller inherit its approach (slowing over the last metre: 237.6 in boundary-free's
+  first 20 episodes, under table 5). The controller slowing over 0.7 m instead (``demonstrator``
+  ``slow_radius=0.7``, 241.6 there) put 4 of 5 seeds over table 5 in boundary-free and continuous-path, but one
+  drove through its goal in a 1.1 m corridor, so the demonstrator keeps the controller's defaults
+  (``benchmarks/results/forward_to_goal_skill_v47.md``, ``steering_bias_v47.md``);
 - the ``goal-bearing-fade`` observation encoder (``primitives.forward_to_goal.features``): goal, its
   bearing, velocity and lidar ranges in the car's frame, computed inside the actor from the 414 values,
   the bearing fading out over the last 0.25 m to the goal (where it flips as the chassis rocks over it);

@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from primitives.learners.demonstrator import demonstrator_settings
 from primitives.learners.hyperparameters import Hyperparameters, hyperparameter
 from primitives.learners.hyperparameters import check as _check
 
@@ -31,6 +32,7 @@ class LearnerConfig(Hyperparameters):
         "smoothness_temporal": 0.0, "smoothness_spatial": 0.0, "smoothness_sigma": 0.05,
         "symmetric_actor": False, "prior_bc_weight": 0.0, "num_envs": 1, "updates_per_step": 1.0, "init_from": "",
         "keep_evaluated_actors": False, "average_actors_over": 0.0, "shield": "none", "select_by": "reward",
+        "demonstrator": "",
     }
 
     seed: int = hyperparameter(0, "seed of every random stream: networks, exploration, replay sampling, the env (SEED)")
@@ -41,6 +43,11 @@ class LearnerConfig(Hyperparameters):
     warmup: str = hyperparameter(
         "random",
         "warm-up policy: random (uniform actions) or scripted (the primitive's baseline plus exploration noise)",
+    )
+    demonstrator: str = hyperparameter(
+        "", "settings of the scripted baseline that drives a scripted warm-up and that prior_bc_weight imitates, "
+        "as field=value pairs separated by commas (e.g. slow_radius=0.6; primitives.learners.demonstrator); "
+        "empty: its defaults, the primitive's scripted bar"
     )
     prior_fraction: float = hyperparameter(
         0.0, "share of every batch drawn from the warm-up's transitions (RLPD's symmetric sampling); 0: uniform"
@@ -158,6 +165,10 @@ class LearnerConfig(Hyperparameters):
         _check("prior_bc_weight", self.prior_bc_weight, self.prior_bc_weight >= 0.0, ">= 0")
         _check("updates_per_step", self.updates_per_step,
                math.isfinite(self.updates_per_step) and self.updates_per_step > 0.0, "a finite number > 0")
+        if self.demonstrator:
+            _check("demonstrator", self.demonstrator, self.warmup == "scripted",
+                   "empty unless warmup is scripted (it sets the scripted warm-up's controller)")
+            demonstrator_settings(self.demonstrator)
         if self.prior_bc_weight > 0.0:
             _check("prior_bc_weight", self.prior_bc_weight, self.warmup == "scripted" and self.prior_fraction > 0.0,
                    "0 unless warmup is scripted and prior_fraction > 0 (it clones the scripted warm-up's actions)")

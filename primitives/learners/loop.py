@@ -60,6 +60,7 @@ from primitives.learners.checkpoint import (
     save_checkpoint,
 )
 from primitives.learners.config import RunConfig
+from primitives.learners.demonstrator import make_demonstrator
 from primitives.learners.env_worker import LocalEnv, SubprocessEnv, make_run_env
 from primitives.learners.eval_worker import EvaluationWorker
 from primitives.learners.evaluation import (
@@ -164,7 +165,7 @@ class OffPolicyTrainer:
             if spec.baseline is None:
                 raise ValueError(f"warmup 'scripted' needs a scripted baseline, and {spec.name!r} has none; "
                                  "use warmup 'random'")
-            self.baseline = spec.baseline()
+            self.baseline = make_demonstrator(spec.baseline, hp.demonstrator)
 
     # -- building ------------------------------------------------------------------------------
     @classmethod

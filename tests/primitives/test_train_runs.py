@@ -158,9 +158,10 @@ def test_resume_continues_exactly_as_if_never_stopped(straight_run, interrupted_
 
 
 @pytest.mark.parametrize("overrides", [{"matmul_dtype": "bfloat16"}, {"prior_bc_weight": 0.0},
-                                       {"average_actors_over": 0.5}, {"shield": "none", "select_by": "reward"}],
+                                       {"average_actors_over": 0.5}, {"shield": "none", "select_by": "reward"},
+                                       {"demonstrator": "slow_radius=0.3"}],
                          ids=["bfloat16 updates", "no cloning of the scripted prior", "averaged actors",
-                              "no shield, the best reward kept"])
+                              "no shield, the best reward kept", "a changed demonstrator"])
 def test_resume_with_other_updates_continues_exactly_as_if_never_stopped(overrides, tmp_path):
     straight = RunLayout(tmp_path / "straight")
     train(_build_config(**overrides), straight.root, progress=False)
