@@ -32,4 +32,10 @@ def make_demonstrator(baseline: Any, text: str) -> Any:
             name = getattr(baseline, "__name__", repr(baseline))
             raise ValueError(f"demonstrator: {name} has no setting {', '.join(map(repr, unknown))}; "
                              f"known: {', '.join(sorted(known)) or 'none'}")
+        defaults = {f.name: f.default for f in dataclasses.fields(baseline)}
+        for key, value in settings.items():
+            numeric = isinstance(defaults[key], (int, float)) and not isinstance(defaults[key], bool)
+            if numeric and (isinstance(value, bool) or not isinstance(value, (int, float))):
+                raise ValueError(f"demonstrator: {key} must be a number (its default is {defaults[key]}), "
+                                 f"got {value!r}")
     return baseline(**settings)

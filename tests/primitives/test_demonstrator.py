@@ -15,6 +15,8 @@ def test_settings_change_the_baseline_and_an_unknown_one_is_refused_with_the_kno
     assert (changed.slow_radius, changed.cruise, changed.k_heading) == (0.6, 0.9, GoalSeekingController.k_heading)
     with pytest.raises(ValueError, match="no setting 'slow_radiu'; known: brake_time, cruise"):
         make_demonstrator(GoalSeekingController, "slow_radiu=0.6")
+    with pytest.raises(ValueError, match="slow_radius must be a number"):
+        make_demonstrator(GoalSeekingController, "slow_radius=far")
 
 
 @pytest.mark.parametrize(("settings", "match"), [
