@@ -26,13 +26,13 @@ def make_demonstrator(baseline: Any, text: str) -> Any:
     """``baseline(**settings)`` for the settings ``text``; a key that is not one of its fields is refused."""
     settings = demonstrator_settings(text)
     if settings:
-        known = {f.name for f in dataclasses.fields(baseline)} if dataclasses.is_dataclass(baseline) else set()
-        unknown = sorted(set(settings) - known)
+        fields = dataclasses.fields(baseline) if dataclasses.is_dataclass(baseline) else ()
+        defaults = {f.name: f.default for f in fields}
+        unknown = sorted(set(settings) - set(defaults))
         if unknown:
             name = getattr(baseline, "__name__", repr(baseline))
             raise ValueError(f"demonstrator: {name} has no setting {', '.join(map(repr, unknown))}; "
-                             f"known: {', '.join(sorted(known)) or 'none'}")
-        defaults = {f.name: f.default for f in dataclasses.fields(baseline)}
+                             f"known: {', '.join(sorted(defaults)) or 'none'}")
         for key, value in settings.items():
             numeric = isinstance(defaults[key], (int, float)) and not isinstance(defaults[key], bool)
             if numeric and (isinstance(value, bool) or not isinstance(value, (int, float))):
