@@ -37,6 +37,7 @@ def make_objective(
     collision_penalty: float = 0.0,
     stop_clearance: float = 0.0,
     wall_approach_time: float | None = None,
+    approach_deceleration: float | None = None,
     wall_creep_charge: float = 0.0,
     speed_tolerance: float = 0.0,
     angular_term: str = "yaw-ramp",
@@ -47,8 +48,9 @@ def make_objective(
     ``"thesis"``: equations 1-5 (``ForwardToGoalObjective``). ``"arrive"``: ``ArriveObjective``, the tuned
     preset's, with its ``arrival_bonus``, ``arrival_precision``, ``approach_time``, ``effort_weight``,
     ``steering_cost``, ``yaw_rate_scale``, ``tilt_rate_scale``, ``collision_penalty``, ``stop_clearance``,
-    ``wall_approach_time``, ``wall_creep_charge``, ``speed_tolerance`` and ``angular_term``, whose
-    ``"thesis"`` uses ``angular_threshold`` as equation 4 does; it never ends an episode at the goal.
+    ``wall_approach_time``, ``approach_deceleration``, ``wall_creep_charge``, ``speed_tolerance`` and
+    ``angular_term``, whose ``"thesis"`` uses ``angular_threshold`` as equation 4 does; it never ends an episode
+    at the goal.
     """
     if reward == "thesis":
         return ForwardToGoalObjective(terminate_on_collision, terminate_on_goal, angular_threshold)
@@ -57,7 +59,8 @@ def make_objective(
             terminate_on_collision, arrival_bonus, arrival_precision, approach_time, effort_weight=effort_weight,
             steering_cost=steering_cost, yaw_rate_scale=yaw_rate_scale, tilt_rate_scale=tilt_rate_scale,
             goal_radius=goal_radius, collision_penalty=collision_penalty, stop_clearance=stop_clearance,
-            wall_approach_time=wall_approach_time, wall_creep_charge=wall_creep_charge,
+            wall_approach_time=wall_approach_time, approach_deceleration=approach_deceleration,
+            wall_creep_charge=wall_creep_charge,
             speed_tolerance=speed_tolerance, angular_term=angular_term, angular_threshold=angular_threshold,
         )
     raise ValueError(f"unknown forward-to-goal reward {reward!r}; expected one of {', '.join(REWARDS)}")

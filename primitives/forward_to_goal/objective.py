@@ -81,10 +81,10 @@ class ArriveObjective(Objective):
     ``tuned`` preset's reward; the thesis's own stays ``ForwardToGoalObjective``.
 
     With d the planar distance to the goal, D its value at the start, r the goal radius, v the
-    planar velocity and v* = min(top speed, d / T, (c - c_stop) / T_wall) toward the goal, where T is
-    ``approach_time``, c the clearance straight ahead (``Situation.clearance_ahead``), c_stop
-    ``stop_clearance`` (0, the default, leaves walls out of v*) and T_wall ``wall_approach_time`` (None, the
-    default, is T):
+    planar velocity and v* = min(top speed, d / T, sqrt(2 a d), (c - c_stop) / T_wall) toward the goal, where T
+    is ``approach_time``, a ``approach_deceleration`` (None, the default, leaves sqrt(2 a d) out), c the clearance
+    straight ahead (``Situation.clearance_ahead``), c_stop ``stop_clearance`` (0, the default, leaves walls out
+    of v*) and T_wall ``wall_approach_time`` (None, the default, is T):
 
     | Component (``info`` key)    | Thesis   | Formula here                                       | Range        |
     |-----------------------------|----------|----------------------------------------------------|--------------|
@@ -160,6 +160,12 @@ class ArriveObjective(Objective):
       throttle forward and back. ``steering_cost`` charges steering by its size, not its square, so a
       small correction costs about as much per unit as a large one: the actors' steady small corrections
       (0.006-0.04 a step, the scripted controller's 0.001) roll the chassis, which equation 4 charges.
+    - ``approach_deceleration``: d / T alone slows the car exponentially, so it never quite arrives: the last
+      decimetres take most of the approach (d / T asks 0.1 m/s at 6 cm), and an actor that follows it creeps in.
+      sqrt(2 a d) is the speed from which a constant deceleration a stops on the goal: a stop in finite time,
+      full speed until 1 / 2a metres out (top speed 1 m/s). With it, T sets only the last centimetres, where
+      d / T < sqrt(2 a d) (d < 2 a T^2), so that v* goes to zero smoothly and a car at rest a centimetre off
+      the goal is not told to move at once.
     - ``stop_clearance``: with v* toward the goal alone, a car whose goal lies behind a wall is told to
       drive at full speed into it: standing before the wall earns -2 a step on (3), so driving on and
       ending the episode scores better than stopping. With the wall in v*, (3) pays for slowing to a
@@ -190,6 +196,7 @@ class ArriveObjective(Objective):
     collision_penalty: float = 0.0
     stop_clearance: float = 0.0
     wall_approach_time: float | None = None
+    approach_deceleration: float | None = None
     wall_creep_charge: float = 0.0
     speed_tolerance: float = 0.0
     angular_term: str = "yaw-ramp"
@@ -206,6 +213,9 @@ class ArriveObjective(Objective):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be a finite number of seconds > 0, got {value}")
+        deceleration = self.approach_deceleration
+        if deceleration is not None and not (math.isfinite(deceleration) and deceleration > 0.0):
+            raise ValueError(f"approach_deceleration must be a finite number of m/s^2 > 0, got {deceleration}")
 
     def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
         """The seven components and their sum / 5 for one step."""
@@ -218,6 +228,8 @@ class ArriveObjective(Objective):
         closeness = min(1.0, max(-1.0, 1.0 - reach / s.start_goal_distance))
         vx, vy = float(s.linear_velocity[0]), float(s.linear_velocity[1])
         speed = min(s.top_speed, distance / self.approach_time)
+        if self.approach_deceleration is not None:
+            speed = min(speed, math.sqrt(2.0 * self.approach_deceleration * distance))
         if self.stop_clearance > 0.0:
             wall_time = self.approach_time if self.wall_approach_time is None else self.wall_approach_time
             speed = min(speed, max(0.0, s.clearance_ahead - self.stop_clearance) / wall_time)

@@ -219,6 +219,26 @@ def test_a_wall_approach_time_sets_the_stop_before_a_wall_apart_from_the_stop_at
     env.close()
 
 
+def test_an_approach_deceleration_asks_for_a_stop_in_finite_time_not_a_creep():
+    linear = ArriveObjective(approach_time=0.6)
+    braking = ArriveObjective(approach_time=0.15, approach_deceleration=1.0)
+    creeping = _situation(position=(0.0, 3.8), velocity=(0.0, 0.1))  # 0.2 m out at 0.1 m/s
+    assert linear.reward(creeping)[1]["linear_velocity"] == pytest.approx(2.0 - 4.0 * (0.2 / 0.6 - 0.1))
+    assert braking.reward(creeping)[1]["linear_velocity"] == pytest.approx(2.0 - 4.0 * (math.sqrt(0.4) - 0.1))
+    on_profile = _situation(position=(0.0, 3.7), velocity=(0.0, math.sqrt(0.6)))  # v* = sqrt(2 a d) at 0.3 m
+    assert braking.reward(on_profile)[1]["linear_velocity"] == pytest.approx(2.0)
+    cruising = _situation(position=(0.0, 3.0), velocity=(0.0, 1.0))  # 1 m out: sqrt(2 a d) > top speed
+    assert braking.reward(cruising) == linear.reward(cruising)
+    settling = _situation(position=(0.0, 3.99), velocity=(0.0, 0.01 / 0.15))  # d / T below sqrt(2 a d) at 1 cm
+    assert braking.reward(settling)[1]["linear_velocity"] == pytest.approx(2.0)
+    for bad in (0.0, -1.0, math.inf, math.nan):
+        with pytest.raises(ValueError, match="approach_deceleration must be a finite number of m/s\\^2 > 0"):
+            ArriveObjective(approach_deceleration=bad)
+    env = make_env("training", reward="arrive", approach_deceleration=1.5)
+    assert env.objective.approach_deceleration == 1.5
+    env.close()
+
+
 def test_a_wall_creep_charge_makes_creeping_toward_a_wall_before_the_goal_cost_closeness():
     blind, charged = ArriveObjective(stop_clearance=0.7), ArriveObjective(stop_clearance=0.7, wall_creep_charge=2.0)
     closeness = [[objective.reward(_situation(position=(0.0, y), clearance=3.0 - y))[1]["closeness"]
