@@ -382,9 +382,28 @@ VARIED_BLOCKED_CLOSE = MixedDistribution(
     "and a wall close before a near goal (``blocked-close``), the corner where learned actors crept into the wall.",
 )
 
+OPEN_GROUND = replace(
+    VARIED_BLOCKED_ROLLING, name="open-ground", side_walls=0.0, back_wall=0.0, front_wall=0.0, blocked=0.0,
+    description="No walls at all, as in boundary-free: the lidar sees nothing; a goal 1-12 m ahead, the start up to "
+    "0.8 rad off and half the episodes rolling, lidar noise and dropout, wheel grip 0.4-1.6x.",
+)
+
+VARIED_BLOCKED_OPEN = MixedDistribution(
+    name="varied-blocked-open", parts=((VARIED_BLOCKED_ROLLING, 0.8), (OPEN_GROUND, 0.2)),
+    description=VARIED_BLOCKED_ROLLING.description + " In another 20%, no walls at all (``open-ground``): the "
+    "rolling distribution leaves every wall out in 2% of its episodes (no side walls 25%, no back wall 25%, "
+    "nothing ahead 32.5%), too rarely for an actor to learn to stop where the lidar sees nothing.",
+)
+
+VARIED_JUNCTION_OPEN = MixedDistribution(
+    name="varied-junction-open", parts=((VARIED_BLOCKED_JUNCTION, 0.8), (OPEN_GROUND, 0.2)),
+    description=VARIED_BLOCKED_JUNCTION.description + " In another 20%, no walls at all (``open-ground``).",
+)
+
 WORLD_DISTRIBUTIONS: dict[str, WorldDistribution | MixedDistribution] = {
     d.name: d for d in (VARIED, VARIED_BLOCKED, VARIED_BLOCKED_35, VARIED_BLOCKED_CONE, BLOCKED_CLOSE,
-                         VARIED_BLOCKED_CLOSE, VARIED_BLOCKED_WIDE, VARIED_BLOCKED_ROLLING, VARIED_BLOCKED_JUNCTION)
+                         VARIED_BLOCKED_CLOSE, VARIED_BLOCKED_WIDE, VARIED_BLOCKED_ROLLING, VARIED_BLOCKED_JUNCTION,
+                         OPEN_GROUND, VARIED_BLOCKED_OPEN, VARIED_JUNCTION_OPEN)
 }
 """Every world distribution by name (primitives add theirs with ``register_world_distribution``)."""
 

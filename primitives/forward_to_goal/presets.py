@@ -54,6 +54,7 @@ TUNED_TD3 = THESIS_TD3.replace(
     symmetric_actor=True,
     shield="front-clearance",
     select_by="arrive-latest",
+    demonstrator="slow_radius=0.7",
     critic_layer_norm=True,
     hidden_dims=(64, 64),
 )
@@ -75,10 +76,11 @@ TUNED_TD3 = THESIS_TD3.replace(
   noise-free action on them (TD3+BC's term with its alpha of 2.5, ``prior_bc_weight`` 0.4): without it,
   2 of 5 seeds drove into a wall before the goal and 2 arrived in only 50-70% of the training worlds. Seeds
   that clone the controller inherit its approach (slowing over the last metre: 237.6 in boundary-free's
-  first 20 episodes, under table 5). The controller slowing over 0.7 m instead (``demonstrator``
-  ``slow_radius=0.7``, 241.6 there) put 4 of 5 seeds over table 5 in boundary-free and continuous-path, but one
-  drove through its goal in a 1.1 m corridor, so the demonstrator keeps the controller's defaults
-  (``benchmarks/results/forward_to_goal_skill_v47.md``, ``steering_bias_v47.md``);
+  first 20 episodes, under table 5), so the demonstrator slows over 0.7 m instead (``demonstrator``
+  ``slow_radius=0.7``, 241.6 there; the bar in every table keeps the controller's defaults). With the reward's
+  d / T approach alone, that put 4 of 5 seeds over table 5 but one drove through its goal in a 1.1 m corridor
+  and one crept in for 76 steps (``forward_to_goal_skill_v47.md``); with ``TUNED_SETUP``'s constant-deceleration
+  approach, every seed arrives in every case (``forward_to_goal_skill_v49.md``);
 - the ``goal-bearing-fade`` observation encoder (``primitives.forward_to_goal.features``): goal, its
   bearing, velocity and lidar ranges in the car's frame, computed inside the actor from the 414 values,
   the bearing fading out over the last 0.25 m to the goal (where it flips as the chassis rocks over it);
@@ -92,8 +94,11 @@ TUNED_TD3 = THESIS_TD3.replace(
 - 64x64 networks (an update costs 4 ms on one core; 128x128 with batches of 256 cost 13 ms),
   batches of 128.
 
-Evidence, run by run: ``benchmarks/results/forward_to_goal_skill_v38.md`` and ``candidate_tasks_v38.md`` (this
-preset), ``checkpoint_tasks_v37.md`` (the compound tasks per evaluated actor, behind ``arrive-latest``),
+Evidence, run by run: ``benchmarks/results/forward_to_goal_skill_v49.md``, ``variation_sweep_v49.md`` and
+``candidate_tasks_v49.md`` (this preset), ``forward_to_goal_skill_v50.md`` and ``_v51.md`` (the same with open
+ground, and with junctions as well), ``forward_to_goal_skill_v38.md`` and ``candidate_tasks_v38.md`` (the
+preset before the approach and the demonstrator), ``checkpoint_tasks_v37.md`` (the compound tasks per evaluated
+actor, behind ``arrive-latest``),
 ``benchmarks/results/forward_to_goal_skill_v37.md`` (the preset with the shield, before rolling starts),
 ``benchmarks/results/forward_to_goal_skill.md`` (the preset before the shield) and
 ``benchmarks/results/forward_to_goal_skill_at7.md`` (the ablations that led to it).
@@ -110,16 +115,22 @@ critic on the 414 values, and 400k env steps (an on-policy learner sees each ste
 
 TUNED_SETUP = TrainingSetup(
     "varied-blocked-rolling",
-    {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1, "stop_clearance": 0.45,
-     "wall_approach_time": 0.5, "collision_penalty": 5.0},
+    {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1, "approach_time": 0.15,
+     "approach_deceleration": 1.0, "stop_clearance": 0.45, "wall_approach_time": 0.5, "collision_penalty": 5.0},
 )
 """The tuned presets train on the ``varied-blocked-rolling`` world distribution (goals 1-12 m, corridors 1.1-6 m
 wide or no walls, walls near, far or absent, the start up to 0.8 rad off, lidar noise to 6 cm and dropout to
 15%, wheel grip 0.4-1.6x; in 35% of the episodes a wall stands between the start and the goal; half of them
 start rolling at 0.1-0.6 m/s, as a composed task hands over after a turn: ``varied-blocked-wide`` started at
-rest, and a turn hands over at about 0.4 m/s, turning at 0.2 rad/s) with
-``ArriveObjective``, its control cost, a yaw-rate term that is -1 from 0.2 rad/s (``yaw_rate_scale`` 0.1: the
-thesis's equation 4 charges any turning over 0.09 rad/s), a speed target that stops 0.45 m before a wall ahead
+rest, and a turn hands over at about 0.4 m/s, turning at 0.2 rad/s). It leaves every wall out in 2% of its
+episodes: one seed in five then crept for 40-120 steps where the lidar saw nothing; ``varied-blocked-open``, with
+open ground in another fifth, ended that but stopped two seeds short in the compound tasks
+(``forward_to_goal_skill_v50.md``, ``candidate_tasks_v50.md``). The reward is
+``ArriveObjective``, with its control cost, a yaw-rate term that is -1 from 0.2 rad/s (``yaw_rate_scale`` 0.1: the
+thesis's equation 4 charges any turning over 0.09 rad/s), a goal approach at a constant deceleration of 1 m/s^2
+(``approach_deceleration``, with ``approach_time`` 0.15 s for the last centimetres: the d / T approach alone
+slows exponentially, and its seeds crept in, charged by equation 4 on every step the car still rocks), a speed
+target that stops 0.45 m before a wall ahead
 with a time constant of 0.5 s (``stop_clearance``, ``wall_approach_time``: the shield's own cap, so the reward
 asks of the actor no stop the shield does not make) and a crash charge of 5 (``collision_penalty``: -1 on the
 thesis scale on the step of a collision, which equation 1 alone charges 0.4); the thesis presets keep the

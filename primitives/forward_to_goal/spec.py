@@ -52,7 +52,8 @@ SPEC = register_primitive(
         measure=ForwardToGoalObjective,
         extra_worlds=("varied", "varied-blocked", "varied-blocked-35", "varied-blocked-cone", "blocked-close",
                       "varied-blocked-close", "varied-blocked-wide", "varied-blocked-rolling",
-                      "varied-blocked-junction"),
+                      "varied-blocked-junction", "open-ground", "varied-blocked-open",
+                      "varied-junction-open"),
         sensor=LIDAR_SENSOR,
     )
 )

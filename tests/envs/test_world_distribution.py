@@ -264,6 +264,26 @@ def test_an_opening_leaves_a_gap_in_its_side_wall_with_a_branch_walled_on_both_s
     env.close()
 
 
+def test_open_ground_stands_no_wall_and_the_open_mixes_draw_it_in_a_fifth_more_of_their_episodes():
+    from envs.world_distribution import VARIED_BLOCKED_OPEN, VARIED_BLOCKED_ROLLING, VARIED_JUNCTION_OPEN
+
+    def wall_free(layout) -> bool:
+        return not layout.side_walls and not layout.back_wall and layout.front_wall is None
+
+    rolling = [VARIED_BLOCKED_ROLLING.sample(np.random.default_rng(seed)) for seed in range(1000)]
+    mixed = [VARIED_BLOCKED_OPEN.sample(np.random.default_rng(seed)) for seed in range(1000)]
+    assert sum(map(wall_free, rolling)) / 1000 < 0.05
+    assert 0.17 < sum(map(wall_free, mixed)) / 1000 < 0.27
+    junctions = [VARIED_JUNCTION_OPEN.sample(np.random.default_rng(seed)) for seed in range(1000)]
+    assert 0.17 < sum(map(wall_free, junctions)) / 1000 < 0.27 and any(lay.opening for lay in junctions)
+    env = make_env("open-ground")
+    for seed in range(3):
+        obs, _ = env.reset(seed=seed)
+        assert len(env.wall_boxes()) == 0 and 1.0 <= env.layout.goal[1] <= 12.0
+    env.close()
+    assert primitives.get_spec("forward-to-goal").run_setup("tuned", "varied-blocked-open")[0] == "varied-blocked-open"
+
+
 def test_walls_made_without_openings_refuse_a_layout_with_one():
     from dataclasses import replace
 

@@ -61,7 +61,9 @@ def test_run_directory_holds_config_metrics_checkpoints_best_plots_and_recording
         "primitive": "forward-to-goal", "algo": "td3", "preset": "tuned", "seed": 0, "total_steps": 400,
         "world": "varied-blocked-rolling"}
     assert config["env_kwargs"] == {"reward": "arrive", "effort_weight": 0.5, "yaw_rate_scale": 0.1,
-                                    "stop_clearance": 0.45, "wall_approach_time": 0.5, "collision_penalty": 5.0}
+                                    "approach_time": 0.15, "approach_deceleration": 1.0, "stop_clearance": 0.45,
+                                    "wall_approach_time": 0.5, "collision_penalty": 5.0}
+    assert config["hyperparameters"]["demonstrator"] == "slow_radius=0.7"
     assert config["hyperparameters"]["shield"] == "front-clearance"
     assert config["hyperparameters"]["select_by"] == "arrive-latest"
     assert config["hyperparameters"]["encoder"] == "goal-bearing-fade"
