@@ -209,13 +209,11 @@ class ArriveObjective(Objective):
             raise ValueError(f"speed_tolerance must be a finite number >= 0 (m/s), got {self.speed_tolerance}")
         if not (math.isfinite(self.wall_creep_charge) and self.wall_creep_charge >= 0.0):
             raise ValueError(f"wall_creep_charge must be a finite number >= 0, got {self.wall_creep_charge}")
-        for name in ("approach_time", "wall_approach_time"):
+        for name, unit in (("approach_time", "seconds"), ("wall_approach_time", "seconds"),
+                           ("approach_deceleration", "m/s^2")):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be a finite number of seconds > 0, got {value}")
-        deceleration = self.approach_deceleration
-        if deceleration is not None and not (math.isfinite(deceleration) and deceleration > 0.0):
-            raise ValueError(f"approach_deceleration must be a finite number of m/s^2 > 0, got {deceleration}")
+                raise ValueError(f"{name} must be a finite number of {unit} > 0, got {value}")
 
     def reward(self, s: Situation) -> tuple[float, dict[str, float]]:
         """The seven components and their sum / 5 for one step."""
