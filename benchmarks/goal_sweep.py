@@ -9,7 +9,10 @@ writes ``OUT/goal_sweep.{md,json,png}``.
 
     .venv/bin/python benchmarks/goal_sweep.py [--skills forward-to-goal@4 forward-to-goal@scripted]
         [--worlds continuous-path boundary-free] [--goals 1 2 3 4 5 6 7 8 9 10] [--episodes 20]
-        [--jobs 2] [--out benchmarks/results]
+        [--jobs 2] [--out benchmarks/results] [--name goal_sweep]
+
+A skill is an export ref, a training run directory or one of a run's actor files (``variation_sweep.skill_for``),
+so a run can be swept before it is exported.
 """
 
 from __future__ import annotations
@@ -19,10 +22,11 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+import torch
 from command_line import made_by
 from matplotlib.figure import Figure
+from variation_sweep import skill_for
 
-from composer.skill import load_skill, parse_skill_ref
 from composer.transfer import TransferConfig, evaluate
 from primitives.atomic import atomic_write_json, atomic_write_text
 from primitives.export import ArtifactStore
@@ -33,7 +37,8 @@ REFERENCE = "forward-to-goal@scripted"
 
 def sweep_one(job: tuple[str, str, float, int]) -> dict:
     ref, world, goal, episodes = job
-    skill = load_skill(*parse_skill_ref(ref))
+    torch.set_num_threads(1)  # a torch actor of a run directory: one thread per worker process
+    skill = skill_for(ref)
     config = TransferConfig((world,), episodes, 0, 400, False, 0, {"goal_distance": goal})
     row = evaluate([skill], config).rows[0]
     return {"skill": ref, "agent": row.agent, "world": world, "goal": goal, "episodes": episodes,
@@ -90,26 +95,28 @@ def table(results: list[dict], worlds: list[str]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--skills", nargs="+", help="PRIMITIVE@VERSION (default: every shipped version + scripted)")
+    parser.add_argument("--skills", nargs="+", help="PRIMITIVE@VERSION, RUN_DIR or RUN_DIR/evaluations/step-N.pt "
+                        "(default: every shipped version + scripted)")
     parser.add_argument("--worlds", nargs="+", default=["continuous-path", "boundary-free"])
     parser.add_argument("--goals", nargs="+", type=float, default=[float(g) for g in range(1, 11)])
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
+    parser.add_argument("--name", default="goal_sweep", help="the results' file name")
     args = parser.parse_args()
     refs = list(dict.fromkeys([*(args.skills or shipped_refs()), REFERENCE]))
     jobs = [(ref, world, goal, args.episodes) for ref in refs for world in args.worlds for goal in args.goals]
     with ProcessPoolExecutor(args.jobs) as pool:
         results = list(pool.map(sweep_one, jobs))
     args.out.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(args.out / "goal_sweep.json", {"episodes": args.episodes, "results": results})
+    atomic_write_json(args.out / f"{args.name}.json", {"episodes": args.episodes, "results": results})
     text = table(results, args.worlds)
-    atomic_write_text(args.out / "goal_sweep.md", (
+    atomic_write_text(args.out / f"{args.name}.md", (
         "# Goal sweep: forward-to-goal at goals 1-10 m ahead\n\n"
         f"Each cell: arrive rate / median final distance to the goal (m), {args.episodes} episodes of 400 steps "
         f"(seeds 0 and up), safety guard off. Made by {made_by(__file__)}.\n\n"
-        f"{text}\n\n![goal sweep](goal_sweep.png)\n"))
-    plot(results, args.worlds, args.out / "goal_sweep.png")
+        f"{text}\n\n![goal sweep]({args.name}.png)\n"))
+    plot(results, args.worlds, args.out / f"{args.name}.png")
     print(text)
     reference = {(r["world"], r["goal"]): r for r in results if r["skill"] == REFERENCE}
     for ref in refs:
@@ -121,7 +128,7 @@ def main() -> None:
         print(f"{ref}: mean arrive rate {np.mean([r['arrive_rate'] for r in mine]):.1%}, "
               f"scripted {np.mean([reference[(r['world'], r['goal'])]['arrive_rate'] for r in mine]):.1%} "
               f"(ratio {ratio:.2f}); worst cell {min(r['arrive_rate'] for r in mine):.0%}")
-    print(f"wrote {args.out / 'goal_sweep.md'}, .json and .png")
+    print(f"wrote {args.out / args.name}.md, .json and .png")
 
 
 if __name__ == "__main__":

@@ -50,7 +50,7 @@ TUNED_TD3 = THESIS_TD3.replace(
     exploration_noise=0.3,
     noise_theta=0.15,
     normalize_obs=True,
-    encoder="goal-bearing-fade",
+    encoder="goal-clearance-line",
     symmetric_actor=True,
     shield="front-clearance",
     select_by="arrive-latest",
@@ -81,9 +81,15 @@ TUNED_TD3 = THESIS_TD3.replace(
   d / T approach alone, that put 4 of 5 seeds over table 5 but one drove through its goal in a 1.1 m corridor
   and one crept in for 76 steps (``forward_to_goal_skill_v47.md``); with ``TUNED_SETUP``'s constant-deceleration
   approach, every seed arrives in every case (``forward_to_goal_skill_v49.md``);
-- the ``goal-bearing-fade`` observation encoder (``primitives.forward_to_goal.features``): goal, its
-  bearing, velocity and lidar ranges in the car's frame, computed inside the actor from the 414 values,
-  the bearing fading out over the last 0.25 m to the goal (where it flips as the chassis rocks over it);
+- the ``goal-clearance-line`` observation encoder (``primitives.forward_to_goal.clearance_features``): the goal,
+  its bearing and the car's velocity in the car's frame (``goal-bearing-fade``'s, the bearing fading out over the
+  last 0.25 m, where it flips as the chassis rocks over it), and of the lidar four clearances in place of its 100
+  rays: along the nose (the shield's), toward the goal, and of a side wall within 0.8 m on either side, all
+  computed inside the actor from the 414 values. Reading the rays, seeds stopped 0.6-0.95 m short of compound
+  tasks' goals where walls stood beside or oblique to their path, crept in where the rays saw nothing, and weaved
+  between a corridor's walls (``candidate_tasks_v49_*``, ``steering_bias_v50.md``); with the clearances every seed
+  finished every compound-task episode and met table 5 in every unseen world (``forward_to_goal_skill_v54.md``,
+  ``candidate_tasks_v54_50.md``);
 - a mirror-symmetric actor (``symmetric_actor``): its action for an observation averaged with the mirror
   of its action for the mirrored observation, so a symmetric scene gets exactly zero steering. Steering at
   rest earns no reward and the hinge angle is not observed, so without it each seed picked its own steering
@@ -94,12 +100,14 @@ TUNED_TD3 = THESIS_TD3.replace(
 - 64x64 networks (an update costs 4 ms on one core; 128x128 with batches of 256 cost 13 ms),
   batches of 128.
 
-Evidence, run by run: ``benchmarks/results/forward_to_goal_skill_v49.md``, ``variation_sweep_v49.md`` and
-``candidate_tasks_v49.md`` (this preset), ``forward_to_goal_skill_v50.md`` and ``_v51.md`` (the same with open
-ground, and with junctions as well), ``forward_to_goal_skill_v38.md`` and ``candidate_tasks_v38.md`` (the
-preset before the approach and the demonstrator), ``checkpoint_tasks_v37.md`` (the compound tasks per evaluated
-actor, behind ``arrive-latest``),
-``benchmarks/results/forward_to_goal_skill_v37.md`` (the preset with the shield, before rolling starts),
+Evidence, run by run: ``benchmarks/results/forward_to_goal_skill_v54.md``, ``variation_sweep_v54.md`` and
+``candidate_tasks_v54_50.md`` (this preset), ``forward_to_goal_skill_v52.md`` and ``_v53.md`` (the clearances
+read to 2 m at the sides, then without the one toward the goal), ``forward_to_goal_skill_v49.md``,
+``variation_sweep_v49.md`` and ``candidate_tasks_v49.md`` (the preset with the rays), ``forward_to_goal_skill_v50.md``
+and ``_v51.md`` (the same with open ground, and with junctions as well), ``forward_to_goal_skill_v38.md`` and
+``candidate_tasks_v38.md`` (the preset before the approach and the demonstrator), ``checkpoint_tasks_v37.md`` (the
+compound tasks per evaluated actor, behind ``arrive-latest``), ``benchmarks/results/forward_to_goal_skill_v37.md``
+(the preset with the shield, before rolling starts),
 ``benchmarks/results/forward_to_goal_skill.md`` (the preset before the shield) and
 ``benchmarks/results/forward_to_goal_skill_at7.md`` (the ablations that led to it).
 """

@@ -305,7 +305,8 @@ def _mirrored(obs: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.parametrize("encoder", ["goal-frame", "goal-bearing", "goal-bearing-fade", "goal-bearing-steady",
-                                     "goal-bearing-dropout-proof"])
+                                     "goal-bearing-dropout-proof", "goal-clearance",
+                                     "goal-clearance-near", "goal-clearance-line"])
 def test_a_symmetric_actor_steers_the_mirror_image_of_its_steering_in_a_mirrored_world(encoder, tmp_path):
     env = make_env("varied", reward="arrive")
     obs, _ = env.reset(seed=4)

@@ -133,7 +133,7 @@ def test_a_warm_start_takes_every_parameter_of_the_same_shape_and_keeps_the_rest
 
     from primitives.learners.td3 import TD3
 
-    source = TD3(414, 2, get_spec("forward-to-goal").presets["tuned"]["td3"])  # goal-bearing-fade: 108 features
+    source = TD3(414, 2, get_spec("forward-to-goal").presets["tuned"]["td3"])  # goal-clearance-line: 12 features
     target = TD3(414, 2, get_spec("turn").presets["tuned"]["td3"])  # maneuver-heading: 8 features
     own_input = target.actor.state_dict()["body.0.weight"].clone()
     kept = target.load_networks(source.state_dict())

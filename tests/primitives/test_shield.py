@@ -64,6 +64,55 @@ def test_a_dropped_ray_does_not_open_the_path_it_was_one_of():
     assert _shielded(obs, [1.0, 0.0])[0] < 0.75
 
 
+def test_the_goal_clearance_encoder_reads_the_shields_path_and_the_nearest_wall_either_side_capped():
+    from primitives.forward_to_goal import GoalBearingFadeEncoder, GoalClearanceEncoder, NearClearanceEncoder
+
+    encoder = GoalClearanceEncoder()
+    scans = np.stack([_scan((1.2, None), (None, 0.5), (None, -0.9)), _scan(), _scan((5.0, None), (None, 4.0))])
+    features = encoder(torch.from_numpy(scans))
+    assert features.shape == (3, 11)
+    torch.testing.assert_close(features[:, :8], GoalBearingFadeEncoder()(torch.from_numpy(scans))[:, :8])
+    # path 1.2 m; the left wall's nearest ray is the one at 90 degrees (0.5 m), the right one's 0.9 m
+    assert features[0, 8:].numpy() == pytest.approx([1.2, 0.5, 0.9], abs=0.01)
+    assert features[1, 8:].numpy() == pytest.approx([3.0, 2.0, 2.0])  # open ground: the caps
+    assert features[2, 8:].numpy() == pytest.approx([3.0, 2.0, 2.0])  # walls beyond the caps read the same
+    dropped = scans[:1].copy()
+    dropped[0, LIDAR.start + NUM_RAYS // 2] = 1.0  # the ray straight ahead reports no hit
+    dropped[0, LIDAR.start + 83] = 1.0  # and a ray on the left
+    torch.testing.assert_close(encoder(torch.from_numpy(dropped)), features[:1], atol=0.02, rtol=0)
+    index, sign = encoder.mirror()
+    assert index[9:].tolist() == [10, 9] and sign[[1, 4, 5, 6]].tolist() == [-1.0] * 4
+    near = NearClearanceEncoder()(torch.from_numpy(scans))  # side walls only within 0.8 m count
+    np.testing.assert_allclose(near[:, 8:].numpy(), [[1.2, 0.5, 0.8], [3.0, 0.8, 0.8], [3.0, 0.8, 0.8]], atol=0.01)
+
+
+def test_the_goal_line_clearance_reads_the_way_to_the_goal_not_along_the_nose():
+    from primitives.forward_to_goal import GoalLineClearanceEncoder, NearClearanceEncoder
+
+    env = make_env("training")
+    facing, _ = env.reset(seed=0)  # the goal 4-5 m straight ahead
+    env.close()
+    blocked, side_wall = facing.copy(), facing.copy()
+    blocked[LIDAR] = _scan((1.2, None))[LIDAR]  # a wall across the path 1.2 m ahead: before the goal
+    side_wall[LIDAR] = _scan((None, 0.5))[LIDAR]  # a wall along the path 0.5 m to the left
+    encoder, both = GoalLineClearanceEncoder(), torch.from_numpy(np.stack([blocked, side_wall]))
+    features = encoder(both)
+    torch.testing.assert_close(features[:, :11], NearClearanceEncoder()(both))
+    assert features[:, 11].numpy() == pytest.approx([1.2, 3.0], abs=0.05)
+    turned = side_wall.copy()  # the same car turned to face that wall, 60 degrees left: the goal now to its right
+    yaw = math.atan2(2 * (facing[6] * facing[5] + facing[3] * facing[4]), 1 - 2 * (facing[4] ** 2 + facing[5] ** 2))
+    turned[3:7] = [0.0, 0.0, math.sin((yaw + math.pi / 3) / 2), math.cos((yaw + math.pi / 3) / 2)]
+    normal = np.array([math.sin(math.pi / 3), math.cos(math.pi / 3)])  # the wall's normal in the turned car's frame
+    facing_wall = np.cos(ANGLES) * normal[0] + np.sin(ANGLES) * normal[1]
+    with np.errstate(divide="ignore"):
+        ranges = np.where(facing_wall > 0, 0.5 / facing_wall, MAX_RANGE).clip(max=MAX_RANGE)
+    turned[LIDAR] = (ranges - MIN_RANGE) / (MAX_RANGE - MIN_RANGE)
+    along_nose, to_goal = encoder(torch.from_numpy(turned[None]))[0, [8, 11]].tolist()
+    assert along_nose < 0.6 and to_goal > 1.5  # blocked along the nose, open toward the goal
+    index, sign = encoder.mirror()
+    assert index[11] == 11 and sign[11] == 1.0
+
+
 @pytest.mark.parametrize("variations", [
     {"goal_distance": 4.0, "front_wall": 1.5},
     {"goal_distance": 6.0, "front_wall": 3.0, "lidar_dropout": 0.15, "lidar_noise_std": 0.06},

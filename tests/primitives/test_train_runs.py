@@ -66,7 +66,7 @@ def test_run_directory_holds_config_metrics_checkpoints_best_plots_and_recording
     assert config["hyperparameters"]["demonstrator"] == "slow_radius=0.7"
     assert config["hyperparameters"]["shield"] == "front-clearance"
     assert config["hyperparameters"]["select_by"] == "arrive-latest"
-    assert config["hyperparameters"]["encoder"] == "goal-bearing-fade"
+    assert config["hyperparameters"]["encoder"] == "goal-clearance-line"
     assert config["hyperparameters"]["warmup"] == "scripted" and config["hyperparameters"]["prior_fraction"] == 0.5
     assert config["hyperparameters"]["prior_bc_weight"] == 0.4
     assert config["hyperparameters"]["actor_lr"] == 1e-3
