@@ -80,8 +80,6 @@ class GoalClearanceEncoder(nn.Module):
         return index, sign
 
 
-
-
 class NearClearanceEncoder(GoalClearanceEncoder):
     """``goal-clearance`` whose side clearances see only walls within 0.8 m, 20-110 degrees off the nose.
 
@@ -116,7 +114,7 @@ class GoalLineClearanceEncoder(NearClearanceEncoder):
         features = super().forward(obs)
         ahead, left, distance = features[:, 0], features[:, 1], features[:, 2].clamp_min(1e-3)
         toward_x, toward_y = ahead / distance, left / distance
-        ranges = MIN_RANGE + obs[:, self.path._lidar] * (MAX_RANGE - MIN_RANGE)
+        ranges = MIN_RANGE + obs[:, OBS_LAYOUT["lidar_hit_fraction"]] * (MAX_RANGE - MIN_RANGE)
         hit_x, hit_y = ranges * self.path.cos, ranges * self.path.sin
         along = hit_x * toward_x[:, None] + hit_y * toward_y[:, None]
         across = hit_y * toward_x[:, None] - hit_x * toward_y[:, None]
