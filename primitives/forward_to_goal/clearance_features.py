@@ -114,10 +114,9 @@ class GoalLineClearanceEncoder(NearClearanceEncoder):
         features = super().forward(obs)
         ahead, left, distance = features[:, 0], features[:, 1], features[:, 2].clamp_min(1e-3)
         toward_x, toward_y = ahead / distance, left / distance
-        ranges = MIN_RANGE + obs[:, OBS_LAYOUT["lidar_hit_fraction"]] * (MAX_RANGE - MIN_RANGE)
+        ranges = self.path.ranges(obs)
         hit_x, hit_y = ranges * self.path.cos, ranges * self.path.sin
         along = hit_x * toward_x[:, None] + hit_y * toward_y[:, None]
         across = hit_y * toward_x[:, None] - hit_x * toward_y[:, None]
-        on_line = (along > 0.0) & (across.abs() <= self.path.half_width)
-        line = torch.where(on_line, along, torch.full_like(along, MAX_RANGE)).amin(dim=1).clamp(max=self.path_cap)
+        line = self.path.nearest_along(along, across).clamp(max=self.path_cap)
         return torch.cat([features, line[:, None]], dim=1)

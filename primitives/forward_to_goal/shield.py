@@ -57,12 +57,19 @@ class FrontClearanceShield(nn.Module):
         self.register_buffer("sin", torch.sin(angles), persistent=False)
         self._lidar = OBS_LAYOUT["lidar_hit_fraction"]
 
+    def ranges(self, obs: torch.Tensor) -> torch.Tensor:
+        """Each ray's range in metres ``(batch, NUM_RAYS)``, from its hit fraction."""
+        return MIN_RANGE + obs[:, self._lidar] * (MAX_RANGE - MIN_RANGE)
+
     def clearance(self, obs: torch.Tensor) -> torch.Tensor:
         """Metres from the lidar to the nearest hit in the car's path ``(batch,)`` (``MAX_RANGE`` if none)."""
-        ranges = MIN_RANGE + obs[:, self._lidar] * (MAX_RANGE - MIN_RANGE)
-        ahead, across = ranges * self.cos, ranges * self.sin
-        in_path = (ahead > 0.0) & (across.abs() <= self.half_width)
-        return torch.where(in_path, ahead, torch.full_like(ahead, MAX_RANGE)).amin(dim=1)
+        ranges = self.ranges(obs)
+        return self.nearest_along(ranges * self.cos, ranges * self.sin)
+
+    def nearest_along(self, along: torch.Tensor, across: torch.Tensor) -> torch.Tensor:
+        """The nearest hit ahead within ``half_width`` of a line, from the hits' coordinates along and across it."""
+        in_path = (along > 0.0) & (across.abs() <= self.half_width)
+        return torch.where(in_path, along, torch.full_like(along, MAX_RANGE)).amin(dim=1)
 
     def speed_limit(self, obs: torch.Tensor) -> torch.Tensor:
         """The throttle cap ``(batch,)`` in [0, 1]."""
